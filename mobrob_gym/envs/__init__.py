@@ -1,0 +1,24 @@
+"""The Gymnasium environment: wiring, observation, action mapping, reward, scenarios."""
+
+from mobrob_gym.envs.env_config import EnvConfig, make_env_config
+from mobrob_gym.envs.observation import ObservationConfig, ObservationLayout
+from mobrob_gym.envs.path_follow import EnvDescription, PathFollowEnv, describe
+from mobrob_gym.envs.registration import ENV_IDS, VEHICLE_ENV_IDS, register_envs
+from mobrob_gym.envs.reward import RewardConfig
+from mobrob_gym.envs.scenarios import SCENARIOS, ScenarioConfig
+
+__all__ = [
+    "ENV_IDS",
+    "SCENARIOS",
+    "VEHICLE_ENV_IDS",
+    "EnvConfig",
+    "EnvDescription",
+    "ObservationConfig",
+    "ObservationLayout",
+    "PathFollowEnv",
+    "RewardConfig",
+    "ScenarioConfig",
+    "describe",
+    "make_env_config",
+    "register_envs",
+]

@@ -1,0 +1,186 @@
+"""The environment's typed configuration: one frozen dataclass per subsystem, composed.
+
+``make_env_config(config, **kwargs)`` is how ``gym.make(id, **kwargs)`` becomes an
+:class:`EnvConfig`: ``config`` is a YAML path, a mapping or an ``EnvConfig``; keyword arguments
+override it. Shortcuts, so the common cases read naturally::
+
+    vehicle="ackermann"            -> vehicle.kind
+    localiser="ekf"                -> localiser.name
+    track="figure_eight"           -> track.name
+    track={"waypoints": [...], "kind": "spline", "corridor": 0.5}  -> track.spec
+    map="rooms"                    -> map.kind
+    scenario="kidnap"              -> the named preset (see mobrob_gym.envs.scenarios)
+
+Any other key maps onto the nested dataclasses (``sensors={"scanner": {"n_beams": 32}}``);
+an unknown key raises ``ValueError`` naming it and the closest valid key.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from mobrob_gym.config import (
+    check_nonneg,
+    check_positive,
+    from_mapping,
+    load_yaml,
+    replace_nested,
+)
+from mobrob_gym.envs.observation import ObservationConfig
+from mobrob_gym.envs.reward import RewardConfig
+from mobrob_gym.envs.scenarios import ScenarioConfig, scenario_preset
+from mobrob_gym.localisation import LocaliserConfig
+from mobrob_gym.sensors import SensorsConfig
+from mobrob_gym.world import VEHICLE_KINDS, PhysicsConfig
+
+__all__ = [
+    "EnvConfig",
+    "EpisodeConfig",
+    "MapConfig",
+    "StartConfig",
+    "TrackConfig",
+    "VehicleConfig",
+    "make_env_config",
+]
+
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    """Which vehicle, and overrides of its parameter dataclass (see mobrob_gym.world)."""
+
+    kind: str = "differential"  # differential | tricycle_front | tricycle_rear | ackermann
+    params: Mapping[str, Any] | None = None  # overrides of the vehicle's parameters
+
+    def __post_init__(self) -> None:
+        if self.kind not in VEHICLE_KINDS:
+            from mobrob_gym.config import closest_key_hint
+
+            raise ValueError(
+                f"unknown vehicle {self.kind!r}" + closest_key_hint(self.kind, VEHICLE_KINDS)
+            )
+
+
+@dataclass(frozen=True)
+class TrackConfig:
+    """The path to follow: a named track, a random one (new each episode), or explicit."""
+
+    name: str = "random"  # a named track, "random" (smooth) or "random_polyline"
+    scale: float = 1.0  # size multiplier of named tracks [-]
+    corridor: float = 0.5  # corridor half-width [m]
+    spec: Mapping[str, Any] | None = None  # explicit {"waypoints": ..., "kind": ...}
+    random_length: float = 10.0  # length of random tracks [m]
+    random_extent: float = 8.0  # random tracks stay in a square of this side [m]
+    turn_radius_margin: float = 1.5  # random tracks' min radius = margin * vehicle's [-]
+
+    def __post_init__(self) -> None:
+        check_positive("track.scale", self.scale)
+        check_nonneg("track.corridor", self.corridor, "m")
+        check_positive("track.random_length", self.random_length, "m")
+        check_positive("track.random_extent", self.random_extent, "m")
+        check_positive("track.turn_radius_margin", self.turn_radius_margin)
+
+
+@dataclass(frozen=True)
+class MapConfig:
+    """The map built around the track: walls and beacons (see mobrob_gym.world.maps)."""
+
+    kind: str = "corridor"  # corridor | rooms | open | symmetric
+    wall_distance: float = 1.0  # walls this far from the centre line (corridor maps) [m]
+    params: Mapping[str, Any] | None = None  # further keyword arguments of the generator
+
+    def __post_init__(self) -> None:
+        check_positive("map.wall_distance", self.wall_distance, "m")
+
+
+@dataclass(frozen=True)
+class StartConfig:
+    """Where the robot starts and what the localiser is told."""
+
+    localiser_mode: str = "tracking"  # "tracking" (known start) or "global" (uniform)
+    spread: tuple[float, float, float] = (0.05, 0.05, 0.03)  # initial belief std [m, m, rad]
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # true start offset in the path
+    # frame at s=0: (along [m], left [m], heading [rad])
+
+    def __post_init__(self) -> None:
+        if self.localiser_mode not in ("tracking", "global"):
+            raise ValueError(
+                f"start.localiser_mode must be 'tracking' or 'global', got {self.localiser_mode!r}"
+            )
+        for i, v in enumerate(self.spread):
+            check_nonneg(f"start.spread[{i}]", v, "m" if i < 2 else "rad")
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """When an episode ends (the time limit is max_episode_steps at registration)."""
+
+    goal_tolerance: float = 0.3  # the path is completed within this of its end [m]
+    corridor_margin: float = 0.5  # lost track: |cross-track| > corridor + margin [m]
+    terminate_on_collision: bool = True  # a wall contact ends the episode
+
+    def __post_init__(self) -> None:
+        check_positive("episode.goal_tolerance", self.goal_tolerance, "m")
+        check_nonneg("episode.corridor_margin", self.corridor_margin, "m")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """The whole environment configuration."""
+
+    vehicle: VehicleConfig = field(default_factory=VehicleConfig)
+    localiser: LocaliserConfig = field(default_factory=LocaliserConfig)
+    track: TrackConfig = field(default_factory=TrackConfig)
+    map: MapConfig = field(default_factory=MapConfig)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
+    start: StartConfig = field(default_factory=StartConfig)
+    episode: EpisodeConfig = field(default_factory=EpisodeConfig)
+    substeps: int = 5  # physics substeps per control step [-] (control period = substeps*dt)
+    render_size: int = 600  # rendered frame side [px]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.substeps, int) or self.substeps < 1:
+            raise ValueError(f"substeps must be an integer >= 1 [-], got {self.substeps!r}")
+        if not isinstance(self.render_size, int) or self.render_size < 64:
+            raise ValueError(f"render_size must be an integer >= 64 [px], got {self.render_size!r}")
+
+
+def expand_shortcuts(data: Mapping[str, Any]) -> dict[str, Any]:
+    """Turn the string/waypoint shortcuts of the module docstring into nested mappings."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if key == "vehicle" and isinstance(value, str):
+            value = {"kind": value}
+        elif key == "localiser" and isinstance(value, str):
+            value = {"name": value}
+        elif key == "track" and isinstance(value, str):
+            value = {"name": value}
+        elif key == "track" and isinstance(value, Mapping) and "waypoints" in value:
+            value = {"spec": dict(value), "name": "explicit"}
+        elif key == "map" and isinstance(value, str):
+            value = {"kind": value}
+        elif key == "scenario" and isinstance(value, str):
+            value = scenario_preset(value)
+        out[key] = value
+    return out
+
+
+def make_env_config(
+    config: str | Path | Mapping[str, Any] | EnvConfig | None = None, **kwargs: Any
+) -> EnvConfig:
+    """Build the :class:`EnvConfig` from a YAML path / mapping / config, then ``kwargs``."""
+    if isinstance(config, str | Path):
+        config = load_yaml(config)
+    if isinstance(config, EnvConfig):
+        base = config
+    else:
+        base = from_mapping(EnvConfig, expand_shortcuts(config or {}))
+    if kwargs:
+        base = replace_nested(base, expand_shortcuts(kwargs))
+    return base

@@ -1,0 +1,135 @@
+"""Building one episode: the track, the map, the world, the sensors and the localiser.
+
+Each random part draws from its own child Generator, seeded from the env's ``np_random``, so
+changing (say) the number of particles does not change the track or the sensor noise.
+Named tracks and their maps (and the likelihood fields built from them) are cached per env:
+they do not depend on the episode's seed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mobrob_gym.angles import wrap_angle
+from mobrob_gym.config import to_dict
+from mobrob_gym.envs.env_config import EnvConfig
+from mobrob_gym.envs.scenarios import ScenarioConfig
+from mobrob_gym.localisation import Localiser, make_localiser
+from mobrob_gym.paths import Path, make_track, path_from_spec, random_polyline_track, random_track
+from mobrob_gym.sensors import SensorSuite
+from mobrob_gym.world import Ground, World, make_vehicle
+from mobrob_gym.world.maps import Map, make_map
+
+__all__ = ["EpisodeSetup", "build_episode", "build_track"]
+
+
+@dataclass
+class EpisodeSetup:
+    """Everything one episode runs on."""
+
+    path: Path
+    map: Map
+    world: World
+    sensors: SensorSuite
+    localiser: Localiser
+    scenario: ScenarioConfig
+    sensor_rng: np.random.Generator
+    scenario_rng: np.random.Generator
+    start_pose: tuple[float, float, float]  # the true start [m, m, rad]
+    nominal_start: tuple[float, float, float]  # what the localiser is told [m, m, rad]
+
+
+def build_track(cfg: EnvConfig, min_turn_radius: float, rng: np.random.Generator) -> Path:
+    """The episode's path from ``cfg.track`` (random tracks draw from ``rng``)."""
+    t = cfg.track
+    half = 0.5 * t.random_extent
+    bounds = (-half, -half, half, half)
+    radius = max(t.turn_radius_margin * min_turn_radius, 0.6)
+    if t.spec is not None:
+        return path_from_spec({"corridor": t.corridor, **dict(t.spec)})
+    if t.name == "random":
+        return random_track(
+            rng, min_turn_radius=radius, length=t.random_length, bounds=bounds, corridor=t.corridor
+        )
+    if t.name == "random_polyline":
+        return random_polyline_track(
+            rng, length=t.random_length, bounds=bounds, corridor=t.corridor
+        )
+    return make_track(t.name, scale=t.scale, corridor=t.corridor)
+
+
+def _track_key(cfg: EnvConfig) -> Any:
+    t = cfg.track
+    if t.name in ("random", "random_polyline") and t.spec is None:
+        return None
+    return repr((to_dict(t), to_dict(cfg.map)))
+
+
+def build_episode(cfg: EnvConfig, seeds: np.ndarray, cache: dict[Any, Any]) -> EpisodeSetup:
+    """Build the episode for ``cfg`` from five seeds drawn from the env's ``np_random``."""
+    track_rng, map_rng, sensor_rng, filter_rng, scenario_rng = (
+        np.random.default_rng(int(s)) for s in seeds
+    )
+    vehicle = make_vehicle(cfg.vehicle.kind, cfg.vehicle.params)
+    spec = vehicle.spec
+    key = _track_key(cfg)
+    if key is not None and key in cache:
+        path, world_map = cache[key]
+    else:
+        path = build_track(cfg, spec.min_turn_radius, track_rng)
+        world_map = make_map(
+            cfg.map.kind,
+            path,
+            map_rng,
+            wall_distance=cfg.map.wall_distance,
+            **dict(cfg.map.params or {}),
+        )
+        if key is not None:
+            cache[key] = (path, world_map)
+
+    scenario = cfg.scenario
+    patches = list(scenario.ice_patches)
+    if scenario.n_random_ice:
+        s_ice = scenario_rng.uniform(0.15, 0.85, scenario.n_random_ice) * path.length
+        for x, y in path.point_at(s_ice):
+            patches.append((float(x), float(y), scenario.ice_radius, scenario.ice_mu))
+    ground = Ground(mu=cfg.physics.mu, patches=tuple(patches))
+
+    x0, y0 = (float(v) for v in path.point_at(0.0))
+    h0 = float(path.heading_at(0.0))
+    along, left, dh = cfg.start.offset
+    c, s = math.cos(h0), math.sin(h0)
+    nominal = (x0 + along * c - left * s, y0 + along * s + left * c, float(wrap_angle(h0 + dh)))
+    noise = scenario_rng.normal(0.0, 1.0, 3) * np.asarray(scenario.start_offset_std)
+    start = (nominal[0] + noise[0], nominal[1] + noise[1], float(wrap_angle(nominal[2] + noise[2])))
+
+    world = World(world_map.walls, vehicle, cfg.physics, ground, start)
+    sensors_cfg = cfg.sensors
+    if scenario.noise_scale != 1.0 or scenario.gps_dropouts:
+        sensors_cfg = sensors_cfg.perturbed(
+            noise_scale=scenario.noise_scale, gps_dropouts=scenario.gps_dropouts
+        )
+    sensors = SensorSuite(sensors_cfg, world_map)
+    localiser = make_localiser(
+        cfg.localiser.name, vehicle.odometry, world_map, sensors.scanner, cfg.localiser, filter_rng
+    )
+    if cfg.start.localiser_mode == "global":
+        localiser.reset(None, None, mode="global")
+    else:
+        localiser.reset(np.asarray(nominal), np.asarray(cfg.start.spread), mode="tracking")
+    return EpisodeSetup(
+        path,
+        world_map,
+        world,
+        sensors,
+        localiser,
+        scenario,
+        sensor_rng,
+        scenario_rng,
+        start,
+        nominal,
+    )

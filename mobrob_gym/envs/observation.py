@@ -1,0 +1,263 @@
+"""The observation: what the policy sees, built from the localiser's estimate only.
+
+Every field is stored scaled into its declared bounds (``value / scale``, clipped), so the
+flat vector is well conditioned for learning; :class:`ObservationLayout` decodes a vector (or a
+batch of them) back into named fields in physical units, so a baseline reads
+``fields["cross_track_error"]`` in [m] instead of indexing by position.
+
+| Field                | Size | Unit     | Scale (value = obs * scale) | Meaning                   |
+|----------------------|------|----------|-----------------------------|---------------------------|
+| path_ahead           | 2K   | m        | K * spacing                 | K points ahead, (x, y),   |
+|                      |      |          |                             | estimated robot frame     |
+| next_vertex          | 2    | m        | vertex_range                | next break point (x, y)   |
+| next_segment_heading | 1    | rad      | pi                          | heading after the vertex, |
+|                      |      |          |                             | relative to the estimate  |
+| cross_track_error    | 1    | m        | cte_range                   | estimated, > 0 robot left |
+| heading_error        | 1    | rad      | pi                          | path minus est. heading   |
+| speed                | 1    | m/s      | 1.5 * max_speed             | from the encoders         |
+| yaw_rate             | 1    | rad/s    | yaw_rate_range              | from the encoders         |
+| steering_angle       | 1    | rad      | max steering (1 if none)    | measured                  |
+| remaining            | 1    | m        | remaining_range             | path left (estimated)     |
+| loc_std              | 3    | m, m,rad | std_range, std_range, pi    | estimate's std x, y, th   |
+| ess_fraction         | 1    | -        | 1                           | effective sample size / N |
+| prev_action          | 2    | -        | 1                           | the previous action       |
+| scan (optional)      | B    | m        | max_range                   | scanner ranges            |
+
+Fields whose range is one-sided (``remaining``, ``loc_std``, ``ess_fraction``, ``scan``) are
+bounded in [0, 1]; the others in [-1, 1].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium import spaces
+
+from mobrob_gym.config import check_positive
+
+__all__ = ["Field", "ObservationConfig", "ObservationLayout"]
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    """What goes into the observation and how it is scaled."""
+
+    n_ahead: int = 8  # K: number of path points ahead [-]
+    spacing: float = 0.25  # arc-length spacing of the path points ahead [m]
+    vertex_range: float = 5.0  # scale of the next-vertex position [m]
+    cte_range: float = 2.0  # scale of the cross-track error [m]
+    yaw_rate_range: float = 4.0  # scale of the yaw rate [rad/s]
+    remaining_range: float = 20.0  # scale of the remaining path length [m]
+    std_range: float = 2.0  # scale of the position standard deviations [m]
+    include_scan: bool = False  # append the normalised scanner ranges
+    mode: str = "flat"  # "flat" (Box) or "dict" (Dict of Boxes, one per field)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.n_ahead, int) or self.n_ahead < 1:
+            raise ValueError(
+                f"observation.n_ahead must be an integer >= 1 [-], got {self.n_ahead!r}"
+            )
+        for name in (
+            "spacing",
+            "vertex_range",
+            "cte_range",
+            "yaw_rate_range",
+            "remaining_range",
+            "std_range",
+        ):
+            unit = "rad/s" if name == "yaw_rate_range" else "m"
+            check_positive(f"observation.{name}", getattr(self, name), unit)
+        if self.mode not in ("flat", "dict"):
+            raise ValueError(f"observation.mode must be 'flat' or 'dict', got {self.mode!r}")
+
+
+@dataclass(frozen=True)
+class Field:
+    """One named block of the observation vector."""
+
+    name: str
+    start: int
+    size: int
+    scale: tuple[float, ...]  # per-element scale: physical value = obs * scale
+    low: float  # bound of the scaled value (-1 or 0)
+    unit: str
+    description: str
+
+    @property
+    def stop(self) -> int:
+        return self.start + self.size
+
+
+class ObservationLayout:
+    """The layout of the flat observation: named fields, scales, bounds, encode and decode.
+
+    Args:
+        config: the observation config.
+        max_speed: the vehicle's top speed [m/s].
+        max_steering: the vehicle's steering-angle limit [rad] (None for differential drive).
+        n_beams: scanner beams B (used only when ``config.include_scan``).
+        max_range: scanner max range [m].
+    """
+
+    def __init__(
+        self,
+        config: ObservationConfig,
+        max_speed: float,
+        max_steering: float | None,
+        n_beams: int = 0,
+        max_range: float = 1.0,
+    ) -> None:
+        self.config = config
+        c = config
+        k = c.n_ahead
+        specs: list[tuple[str, int, tuple[float, ...], float, str, str]] = [
+            (
+                "path_ahead",
+                2 * k,
+                (k * c.spacing,) * (2 * k),
+                -1.0,
+                "m",
+                "path points ahead (x, y) in the estimated robot frame",
+            ),
+            (
+                "next_vertex",
+                2,
+                (c.vertex_range,) * 2,
+                -1.0,
+                "m",
+                "next polyline break point in the estimated robot frame",
+            ),
+            (
+                "next_segment_heading",
+                1,
+                (math.pi,),
+                -1.0,
+                "rad",
+                "heading of the segment after the next vertex, relative to the estimated heading",
+            ),
+            (
+                "cross_track_error",
+                1,
+                (c.cte_range,),
+                -1.0,
+                "m",
+                "estimated signed offset from the path, > 0 when the robot is left of it",
+            ),
+            (
+                "heading_error",
+                1,
+                (math.pi,),
+                -1.0,
+                "rad",
+                "path heading minus estimated heading, wrapped",
+            ),
+            ("speed", 1, (1.5 * max_speed,), -1.0, "m/s", "forward speed from the encoders"),
+            ("yaw_rate", 1, (c.yaw_rate_range,), -1.0, "rad/s", "yaw rate from the encoders"),
+            (
+                "steering_angle",
+                1,
+                (max_steering or 1.0,),
+                -1.0,
+                "rad",
+                "measured steering angle (0 for differential drive)",
+            ),
+            (
+                "remaining",
+                1,
+                (c.remaining_range,),
+                0.0,
+                "m",
+                "path length left to the end (estimated)",
+            ),
+            (
+                "loc_std",
+                3,
+                (c.std_range, c.std_range, math.pi),
+                0.0,
+                "m, m, rad",
+                "standard deviations of the estimate in x, y, theta",
+            ),
+            ("ess_fraction", 1, (1.0,), 0.0, "-", "effective sample size / particle count"),
+            ("prev_action", 2, (1.0, 1.0), -1.0, "-", "the previous action"),
+        ]
+        if c.include_scan:
+            if n_beams < 1:
+                raise ValueError("observation.include_scan needs a scanner with >= 1 beam")
+            specs.append(("scan", n_beams, (max_range,) * n_beams, 0.0, "m", "scanner ranges"))
+        self.fields: dict[str, Field] = {}
+        start = 0
+        for name, size, scale, low, unit, desc in specs:
+            self.fields[name] = Field(name, start, size, scale, low, unit, desc)
+            start += size
+        self.size = start
+        self.scale = np.concatenate(
+            [np.asarray(f.scale, dtype=np.float64) for f in self.fields.values()]
+        )
+        self.inv_scale = 1.0 / self.scale
+        self.low = np.concatenate(
+            [np.full(f.size, f.low, dtype=np.float32) for f in self.fields.values()]
+        )
+        self.high = np.ones(self.size, dtype=np.float32)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.fields)
+
+    def space(self) -> spaces.Space:
+        """The Gymnasium space: a flat ``Box`` or, in dict mode, a ``Dict`` of Boxes."""
+        if self.config.mode == "dict":
+            return spaces.Dict(
+                {
+                    f.name: spaces.Box(f.low, 1.0, (f.size,), np.float32)
+                    for f in self.fields.values()
+                }
+            )
+        return spaces.Box(self.low, self.high, (self.size,), np.float32)
+
+    def encode(self, values: np.ndarray) -> np.ndarray:
+        """Scale and clip a flat vector of physical values into the declared bounds (float32)."""
+        out = np.asarray(values, dtype=np.float64) * self.inv_scale
+        np.clip(out, self.low, self.high, out=out)
+        return out.astype(np.float32)
+
+    def to_dict_obs(self, flat: np.ndarray) -> dict[str, np.ndarray]:
+        """The dict-mode observation of a flat, already scaled vector."""
+        return {f.name: flat[f.start : f.stop].copy() for f in self.fields.values()}
+
+    def decode(self, obs: np.ndarray | dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Named fields in physical units from an observation (flat, batch (n, D), or dict).
+
+        Single observations give arrays of shape ``(size,)`` per field, batches ``(n, size)``.
+        ``path_ahead`` and ``next_vertex`` are reshaped to ``(..., K, 2)`` and ``(..., 2)``.
+        """
+        if isinstance(obs, dict):
+            flat = np.concatenate(
+                [np.asarray(obs[n], dtype=np.float64) for n in self.fields], axis=-1
+            )
+        else:
+            flat = np.asarray(obs, dtype=np.float64)
+        if flat.shape[-1] != self.size:
+            raise ValueError(
+                f"observation has {flat.shape[-1]} values, this layout expects {self.size} "
+                f"(fields: {', '.join(self.names)}); was it made by another env config?"
+            )
+        phys = flat * self.scale
+        out: dict[str, np.ndarray] = {}
+        for f in self.fields.values():
+            block = phys[..., f.start : f.stop]
+            if f.name == "path_ahead":
+                block = block.reshape(*block.shape[:-1], f.size // 2, 2)
+            elif f.size == 1:
+                block = block[..., 0]
+            out[f.name] = block
+        return out
+
+    def table(self) -> str:
+        """The layout as a Markdown table (index range, field, unit, scale, meaning)."""
+        rows = ["| Index | Field | Unit | Bounds | Meaning |", "|---|---|---|---|---|"]
+        for f in self.fields.values():
+            idx = f"{f.start}" if f.size == 1 else f"{f.start}-{f.stop - 1}"
+            rows.append(f"| {idx} | {f.name} | {f.unit} | [{f.low:g}, 1] | {f.description} |")
+        return "\n".join(rows)
