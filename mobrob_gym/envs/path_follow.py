@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -98,7 +98,7 @@ class PathFollowEnv(gym.Env):
     - v0: first release.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
 
     def __init__(self, config: Any = None, render_mode: str | None = None, **kwargs: Any):
         super().__init__()
@@ -127,6 +127,7 @@ class PathFollowEnv(gym.Env):
         self._episode: EpisodeSetup | None = None
         self._renderer = None
         self._cache: dict[Any, Any] = {}
+        self._trails: tuple[list, list] = ([], [])  # true and estimated positions, rendering
 
     # ------------------------------------------------------------------ reset / step
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -177,6 +178,8 @@ class PathFollowEnv(gym.Env):
         self._est_track.update(self._estimate.pose)
         obs = self._observation()
         info = self._info(collision=False, success=False, lost=False, terms={})
+        self._trails = ([], [])
+        self._record_trail()
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -244,6 +247,17 @@ class PathFollowEnv(gym.Env):
         return obs, float(reward), terminated, False, info
 
     # ------------------------------------------------------------------ helpers
+    def _record_trail(self) -> None:
+        """Remember the true and estimated positions (only when rendering; last 2000)."""
+        if self.render_mode is None:
+            return
+        for trail, pose in zip(
+            self._trails, (self._episode.world.vehicle.pose, self._estimate.pose), strict=True
+        ):
+            trail.append((float(pose[0]), float(pose[1])))
+            if len(trail) > 2000:
+                del trail[0]
+
     def _kidnap(self) -> None:
         """Teleport the robot to a random other point of the path (the localiser isn't told)."""
         ep = self._episode

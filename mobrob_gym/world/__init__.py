@@ -1,0 +1,51 @@
+"""The simulated world: kinematics, vehicles (wheels, motors, encoders), ground, physics, maps."""
+
+# --- physics, vehicles, kinematics (world engineer) -------------------------------------------
+from .ground import CirclePatch, Ground, RectPatch
+from .kinematics import (
+    AckermannOdometry,
+    DiffDriveOdometry,
+    OdometryModel,
+    TricycleOdometry,
+    ackermann_step,
+    ackermann_wheel_angles,
+    diff_drive_step,
+    tricycle_step,
+)
+from .vehicle_base import Vehicle, VehicleSpec
+from .vehicles import (
+    VEHICLE_KINDS,
+    AckermannParams,
+    DifferentialParams,
+    TricycleParams,
+    make_vehicle,
+)
+from .wheels import DriveParams, MotorParams
+from .world import PhysicsConfig, World
+
+__all__ = [
+    "VEHICLE_KINDS",
+    "AckermannOdometry",
+    "AckermannParams",
+    "CirclePatch",
+    "DiffDriveOdometry",
+    "DifferentialParams",
+    "DriveParams",
+    "Ground",
+    "MotorParams",
+    "OdometryModel",
+    "PhysicsConfig",
+    "RectPatch",
+    "TricycleOdometry",
+    "TricycleParams",
+    "Vehicle",
+    "VehicleSpec",
+    "World",
+    "ackermann_step",
+    "ackermann_wheel_angles",
+    "diff_drive_step",
+    "make_vehicle",
+    "tricycle_step",
+]
+
+# --- maps (maps engineer: add `from .maps import ...` and `__all__ += [...]` here) ----------

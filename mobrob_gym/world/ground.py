@@ -1,0 +1,139 @@
+"""Ground friction field: a base friction coefficient plus low- (or high-) friction patches.
+
+``Ground(mu=0.8, patches=(CirclePatch(2.0, 1.0, 0.5, mu=0.1),))``; ``ground.mu_at(x, y)`` is the
+coefficient [-] at a point: the last patch that contains the point wins, else the base value.
+The world asks it for every wheel's contact point each substep (a vehicle's wheels can stand on
+different surfaces, e.g. one wheel on an ice patch); with no patches it is a constant.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from mobrob_gym.config import check_finite, check_nonneg, check_positive, from_mapping
+
+__all__ = ["CirclePatch", "Ground", "RectPatch"]
+
+
+@dataclass(frozen=True)
+class CirclePatch:
+    """A disc of friction ``mu`` [-] centred at (``x``, ``y``) [m] with ``radius`` [m]."""
+
+    x: float  # [m]
+    y: float  # [m]
+    radius: float  # [m]
+    mu: float  # [-]
+
+    def __post_init__(self) -> None:
+        check_finite("patch.x", self.x, "m")
+        check_finite("patch.y", self.y, "m")
+        check_positive("patch.radius", self.radius, "m")
+        check_nonneg("patch.mu", self.mu, "-")
+
+    def contains(self, x: float, y: float) -> bool:
+        """Whether the point (x, y) [m] is inside the disc (boundary included)."""
+        dx = x - self.x
+        dy = y - self.y
+        return dx * dx + dy * dy <= self.radius * self.radius
+
+    def contains_points(self, xy: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`contains` for points (M, 2) [m] -> bool (M,)."""
+        d = xy - np.array([self.x, self.y])
+        return np.einsum("ij,ij->i", d, d) <= self.radius * self.radius
+
+
+@dataclass(frozen=True)
+class RectPatch:
+    """An axis-aligned rectangle [xmin, xmax] x [ymin, ymax] [m] of friction ``mu`` [-]."""
+
+    xmin: float  # [m]
+    ymin: float  # [m]
+    xmax: float  # [m]
+    ymax: float  # [m]
+    mu: float  # [-]
+
+    def __post_init__(self) -> None:
+        for name in ("xmin", "ymin", "xmax", "ymax"):
+            check_finite(f"patch.{name}", getattr(self, name), "m")
+        if not (self.xmin < self.xmax and self.ymin < self.ymax):
+            raise ValueError(
+                "RectPatch needs xmin < xmax and ymin < ymax [m], got "
+                f"x: [{self.xmin}, {self.xmax}], y: [{self.ymin}, {self.ymax}]"
+            )
+        check_nonneg("patch.mu", self.mu, "-")
+
+    def contains(self, x: float, y: float) -> bool:
+        """Whether the point (x, y) [m] is inside the rectangle (boundary included)."""
+        return self.xmin <= x <= self.xmax and self.ymin <= y <= self.ymax
+
+    def contains_points(self, xy: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`contains` for points (M, 2) [m] -> bool (M,)."""
+        x = xy[:, 0]
+        y = xy[:, 1]
+        return (x >= self.xmin) & (x <= self.xmax) & (y >= self.ymin) & (y <= self.ymax)
+
+
+Patch = CirclePatch | RectPatch
+
+
+def _as_patch(p: object) -> Patch:
+    """A patch from a patch, a mapping of its fields, or a plain sequence (e.g. from YAML):
+    4 numbers ``(x, y, radius, mu)`` -> circle, 5 ``(xmin, ymin, xmax, ymax, mu)`` -> rect."""
+    if isinstance(p, CirclePatch | RectPatch):
+        return p
+    if isinstance(p, Mapping):
+        cls = CirclePatch if ("radius" in p or "x" in p) else RectPatch
+        try:
+            return from_mapping(cls, p, where="ground.patch")
+        except TypeError as err:
+            raise ValueError(f"ground patch {dict(p)!r}: {err}") from None
+    if isinstance(p, Sequence) and not isinstance(p, str) and len(p) in (4, 5):
+        return CirclePatch(*p) if len(p) == 4 else RectPatch(*p)
+    raise ValueError(
+        "ground.patches must hold CirclePatch/RectPatch objects, mappings of their fields, "
+        f"(x, y, radius, mu) or (xmin, ymin, xmax, ymax, mu) sequences, got {p!r}"
+    )
+
+
+@dataclass(frozen=True)
+class Ground:
+    """Friction field of the floor.
+
+    Attributes:
+        mu: base Coulomb friction coefficient tyre/floor [-] (rubber on a dry indoor floor
+            ~0.6-1.0, on a wet or dusty one ~0.3, on ice ~0.05-0.1).
+        patches: regions with their own coefficient; later ones take precedence. Also
+            accepted: mappings of a patch's fields, ``(x, y, radius, mu)`` (circle) or
+            ``(xmin, ymin, xmax, ymax, mu)`` (rectangle) sequences.
+    """
+
+    mu: float = 0.8  # [-]
+    patches: tuple[Patch, ...] = ()
+
+    def __post_init__(self) -> None:
+        check_nonneg("ground.mu", self.mu, "-")
+        object.__setattr__(self, "patches", tuple(_as_patch(p) for p in self.patches))
+
+    @property
+    def uniform(self) -> bool:
+        """True when the friction is the same everywhere (no patches)."""
+        return not self.patches
+
+    def mu_at(self, x: float, y: float) -> float:
+        """Friction coefficient [-] at the point (x, y) [m]."""
+        mu = self.mu
+        for p in self.patches:
+            if p.contains(x, y):
+                mu = p.mu
+        return mu
+
+    def mu_at_points(self, xy: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`mu_at`: points (M, 2) [m] -> coefficients (M,) [-]."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        mu = np.full(len(xy), self.mu)
+        for p in self.patches:
+            mu[p.contains_points(xy)] = p.mu
+        return mu

@@ -1,0 +1,246 @@
+"""Vehicle kinematics: the seed's odometry equations (SEED_NOTES section 1), vectorised.
+
+Poses are ``(x, y, theta)`` in [m, m, rad], world frame, as a ``(3,)`` array or an ``(N, 3)``
+array (N poses, e.g. MCL particles). Increments are scalars or ``(N,)`` arrays and broadcast
+against the poses. Every function returns a new array of the poses' shape, ``theta`` wrapped
+into [-pi, pi). The order of the update is the seed's: **heading first, then x, y with the new
+heading**.
+
+Reference points (what ``pose`` means for each vehicle):
+
+- differential: the midpoint between the two driven wheels;
+- tricycle (front- or rear-steered): the centre of the **fixed** axle (the two passive wheels);
+  the steered wheel is at distance ``l`` ahead (front-steered) or behind (rear-steered);
+- Ackermann: the centre of the rear (fixed, driven) axle.
+
+Sign conventions: a positive steering angle turns the steered wheel counter-clockwise (to the
+left) relative to the body. Driving forward with a positive angle turns a front-steered
+vehicle left (heading increases) and a **rear-steered** one right: its heading change has the
+opposite sign, ``dtheta = -dU sin(alpha) / l``.
+
+Odometry models wrap these equations for the localisers: ``increment_names``,
+``increment_kinds`` ("distance" [m] or "angle" [rad]; localisers noise each according to its
+kind) and ``propagate(poses, increments)`` with increments ``(k,)`` (the same for every pose)
+or ``(N, k)`` (one row per pose, e.g. noised increments of a particle filter).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+import numpy as np
+
+from mobrob_gym.angles import wrap_angle
+from mobrob_gym.config import check_positive
+
+__all__ = [
+    "AckermannOdometry",
+    "DiffDriveOdometry",
+    "OdometryModel",
+    "TricycleOdometry",
+    "ackermann_step",
+    "ackermann_wheel_angles",
+    "diff_drive_step",
+    "tricycle_step",
+]
+
+ArrayLike = np.ndarray | float
+
+
+def _advance(poses: np.ndarray, d_forward: ArrayLike, d_theta: ArrayLike) -> np.ndarray:
+    """Seed update: theta += d_theta; then x, y += d_forward * (cos, sin)(new theta)."""
+    p = np.asarray(poses, dtype=float)
+    if p.shape[-1] != 3 or p.ndim not in (1, 2):
+        raise ValueError(f"poses must have shape (3,) or (N, 3) [m, m, rad], got {p.shape}")
+    theta = p[..., 2] + d_theta
+    out = np.empty(np.broadcast_shapes(p.shape, (*np.shape(theta), 3)), dtype=float)
+    out[..., 0] = p[..., 0] + d_forward * np.cos(theta)
+    out[..., 1] = p[..., 1] + d_forward * np.sin(theta)
+    out[..., 2] = wrap_angle(theta)
+    return out
+
+
+def diff_drive_step(
+    poses: np.ndarray, d_right: ArrayLike, d_left: ArrayLike, wheel_base: float
+) -> np.ndarray:
+    """Differential drive: ``dU_F = (dU_R + dU_L)/2``, ``dtheta = (dU_R - dU_L)/S``.
+
+    Args:
+        poses: (3,) or (N, 3) [m, m, rad], pose of the axle midpoint.
+        d_right, d_left: distances travelled by the right / left wheel [m] (scalar or (N,)).
+        wheel_base: S, distance between the two wheels [m].
+    """
+    d_right = np.asarray(d_right, dtype=float)
+    d_left = np.asarray(d_left, dtype=float)
+    return _advance(poses, 0.5 * (d_right + d_left), (d_right - d_left) / wheel_base)
+
+
+def tricycle_step(
+    poses: np.ndarray,
+    d_steer: ArrayLike,
+    alpha: ArrayLike,
+    axle_distance: float,
+    rear_steered: bool = False,
+) -> np.ndarray:
+    """Tricycle: ``theta += ±dU sin(alpha)/l``; ``x, y += dU cos(alpha) (cos, sin)(theta)``.
+
+    Args:
+        poses: (3,) or (N, 3) [m, m, rad], pose of the centre of the fixed axle.
+        d_steer: distance travelled by the steered wheel [m] (scalar or (N,)).
+        alpha: steering angle [rad], counter-clockwise relative to the body.
+        axle_distance: l, distance from the fixed axle to the steered wheel [m].
+        rear_steered: steered wheel behind the fixed axle (the heading change flips sign).
+    """
+    d_steer = np.asarray(d_steer, dtype=float)
+    alpha = np.asarray(alpha, dtype=float)
+    sign = -1.0 if rear_steered else 1.0
+    d_theta = sign * d_steer * np.sin(alpha) / axle_distance
+    return _advance(poses, d_steer * np.cos(alpha), d_theta)
+
+
+def ackermann_step(
+    poses: np.ndarray,
+    d_rear_right: ArrayLike,
+    d_rear_left: ArrayLike,
+    delta: ArrayLike,
+    wheelbase: float,
+) -> np.ndarray:
+    """Ackermann in bicycle form: ``dU = (dU_RR + dU_RL)/2``, ``theta += dU tan(delta)/l``.
+
+    This is the tricycle equation written with the rear-axle travel ``dU = dU_s cos(delta)``
+    of a virtual steered wheel at the front-axle centre, so both forms agree.
+
+    Args:
+        poses: (3,) or (N, 3) [m, m, rad], pose of the rear-axle centre.
+        d_rear_right, d_rear_left: distances travelled by the rear wheels [m].
+        delta: virtual (bicycle) steering angle [rad], counter-clockwise.
+        wheelbase: l, distance between the axles [m].
+    """
+    d_rear = 0.5 * (np.asarray(d_rear_right, dtype=float) + np.asarray(d_rear_left, dtype=float))
+    return _advance(poses, d_rear, d_rear * np.tan(np.asarray(delta, dtype=float)) / wheelbase)
+
+
+def ackermann_wheel_angles(
+    delta: ArrayLike, wheelbase: float, track: float
+) -> tuple[ArrayLike, ArrayLike]:
+    """Inner and outer front-wheel angles [rad] for the virtual steering angle ``delta`` [rad].
+
+    All four wheels roll about one centre on the rear-axle line at radius ``R = l / tan(delta)``
+    from the rear-axle centre; the inner wheel sits at ``R - d/2``, the outer at ``R + d/2``:
+
+        cot(theta_o) - cot(theta_i) = d / l      (on the magnitudes; |theta_i| > |theta_o|)
+
+    The seed writes the same relation as ``cot(theta_i) - cot(theta_o) = d / l``, with the
+    labels the other way round; its geometry (one common centre) is what is implemented here.
+    Both returned angles carry the sign of ``delta`` (positive: left turn, so the inner wheel is
+    the left one; negative: right turn, the inner wheel is the right one); ``delta = 0`` gives
+    0 for both. ``wheelbase`` l [m] and ``track`` d [m] (distance between the steered wheels).
+    """
+    delta = np.asarray(delta, dtype=float)
+    t = np.tan(np.abs(delta))
+    half = 0.5 * track
+    sign = np.sign(delta)
+    inner = sign * np.arctan2(wheelbase * t, wheelbase - half * t)
+    outer = sign * np.arctan2(wheelbase * t, wheelbase + half * t)
+    if inner.ndim == 0:
+        return float(inner), float(outer)
+    return inner, outer
+
+
+def _ackermann_wheel_angles_float(delta: float, wheelbase: float, half_track: float):
+    """Scalar fast path of :func:`ackermann_wheel_angles`: (left, right) wheel angles [rad]."""
+    if delta == 0.0:
+        return 0.0, 0.0
+    t = math.tan(abs(delta))
+    inner = math.atan2(wheelbase * t, wheelbase - half_track * t)
+    outer = math.atan2(wheelbase * t, wheelbase + half_track * t)
+    if delta > 0.0:
+        return inner, outer  # left turn: left wheel is inner
+    return -outer, -inner
+
+
+class OdometryModel:
+    """Pose propagation from odometry increments (see the module docstring).
+
+    Subclasses set ``increment_names`` and ``increment_kinds`` and implement ``_step``.
+    """
+
+    increment_names: ClassVar[tuple[str, ...]] = ()
+    increment_kinds: ClassVar[tuple[str, ...]] = ()
+
+    @property
+    def n_increments(self) -> int:
+        """k, the length of an increment vector."""
+        return len(self.increment_names)
+
+    def propagate(self, poses: np.ndarray, increments: np.ndarray) -> np.ndarray:
+        """New poses from ``poses`` (3,) | (N, 3) and ``increments`` (k,) | (N, k)."""
+        inc = np.asarray(increments, dtype=float)
+        k = self.n_increments
+        if inc.shape[-1:] != (k,) or inc.ndim > 2:
+            raise ValueError(
+                f"{type(self).__name__}.propagate: increments must have shape ({k},) or (N, {k}) "
+                f"for {self.increment_names}, got {inc.shape}"
+            )
+        return self._step(poses, *(inc[..., j] for j in range(k)))
+
+    def _step(self, poses: np.ndarray, *columns: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        fields = ", ".join(f"{k}={v!r}" for k, v in vars(self).items())
+        return f"{type(self).__name__}({fields})"
+
+    def __eq__(self, other: object) -> bool:
+        return type(self) is type(other) and vars(self) == vars(other)
+
+    def __hash__(self) -> int:
+        return hash((type(self), tuple(vars(self).items())))
+
+
+class DiffDriveOdometry(OdometryModel):
+    """Differential drive: increments ``(d_right [m], d_left [m])``; ``wheel_base`` S [m]."""
+
+    increment_names = ("d_right", "d_left")
+    increment_kinds = ("distance", "distance")
+
+    def __init__(self, wheel_base: float) -> None:
+        self.wheel_base = check_positive("wheel_base", wheel_base, "m")
+
+    def _step(self, poses, d_right, d_left):
+        return diff_drive_step(poses, d_right, d_left, self.wheel_base)
+
+
+class TricycleOdometry(OdometryModel):
+    """Tricycle: increments ``(d_steer [m], steer_angle [rad])``; axle distance l [m].
+
+    ``d_steer`` is the distance rolled by the steered wheel, ``steer_angle`` its measured angle;
+    ``rear_steered`` flips the sign of the heading change (pose = centre of the fixed axle).
+    """
+
+    increment_names = ("d_steer", "steer_angle")
+    increment_kinds = ("distance", "angle")
+
+    def __init__(self, axle_distance: float, rear_steered: bool = False) -> None:
+        self.axle_distance = check_positive("axle_distance", axle_distance, "m")
+        self.rear_steered = bool(rear_steered)
+
+    def _step(self, poses, d_steer, alpha):
+        return tricycle_step(poses, d_steer, alpha, self.axle_distance, self.rear_steered)
+
+
+class AckermannOdometry(OdometryModel):
+    """Ackermann: increments ``(d_rear_right [m], d_rear_left [m], steer_angle [rad])``.
+
+    Rear-wheel encoder distances and the virtual (bicycle) steering angle; ``wheelbase`` l [m].
+    """
+
+    increment_names = ("d_rear_right", "d_rear_left", "steer_angle")
+    increment_kinds = ("distance", "distance", "angle")
+
+    def __init__(self, wheelbase: float) -> None:
+        self.wheelbase = check_positive("wheelbase", wheelbase, "m")
+
+    def _step(self, poses, d_rr, d_rl, delta):
+        return ackermann_step(poses, d_rr, d_rl, delta, self.wheelbase)

@@ -1,0 +1,229 @@
+"""The physics world: a pymunk space with walls, one vehicle, and the floor's friction field.
+
+``World(walls, vehicle, config, ground, start_pose)``; per control step
+``world.step_control(n_substeps)`` runs the vehicle's wheel-speed loops once and then
+``n_substeps`` fixed-``dt`` substeps, each re-applying the wheel forces (pymunk clears them)
+with the floor friction at every wheel. Robot-wall contacts are caught with pymunk 7's
+``space.on_collision`` and reported as ``world.collided`` (any contact during the last control
+step) and ``world.collision_count`` (contacts begun since reset).
+
+Deterministic (same inputs, bit-identical trajectory) and picklable: the collision callbacks
+are module-level functions and their data a small plain object.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from mobrob_gym.config import check_finite, check_in_range, check_nonneg, check_positive
+from mobrob_gym.world.ground import Ground
+from mobrob_gym.world.vehicle_base import COLLISION_ROBOT, Vehicle
+
+__all__ = ["COLLISION_WALL", "PhysicsConfig", "World"]
+
+COLLISION_WALL = 2  # pymunk collision_type of wall segments
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """Physics settings.
+
+    Attributes:
+        dt: fixed physics substep [s].
+        wall_radius: thickness radius of the wall segments [m].
+        wall_friction: Coulomb friction robot body / wall [-] (pymunk combines by product
+            with ``robot_friction``).
+        robot_friction: friction of the robot's body shape [-].
+        wall_elasticity: restitution of robot-wall impacts [-] (0: no bounce).
+        solver_iterations: pymunk's contact solver iterations [-].
+        mu: base floor friction [-]: the ground a World gets when built without one (the env
+            builds its :class:`~mobrob_gym.world.ground.Ground` from it plus patches).
+    """
+
+    dt: float = 0.01  # [s]
+    wall_radius: float = 0.02  # [m]
+    wall_friction: float = 0.5  # [-]
+    robot_friction: float = 0.5  # [-]
+    wall_elasticity: float = 0.0  # [-]
+    solver_iterations: int = 10  # [-]
+    mu: float = 0.8  # [-]
+
+    def __post_init__(self) -> None:
+        check_positive("dt", self.dt, "s")
+        if self.dt > 0.05:
+            raise ValueError(f"dt must be <= 0.05 [s] for stable wheel contact, got {self.dt!r}")
+        check_nonneg("wall_radius", self.wall_radius, "m")
+        check_nonneg("wall_friction", self.wall_friction, "-")
+        check_nonneg("robot_friction", self.robot_friction, "-")
+        check_in_range("wall_elasticity", self.wall_elasticity, 0.0, 1.0, "-")
+        if isinstance(self.solver_iterations, bool) or not isinstance(self.solver_iterations, int):
+            raise ValueError(
+                f"solver_iterations must be a positive integer [-], got {self.solver_iterations!r}"
+            )
+        check_positive("solver_iterations", self.solver_iterations, "-")
+        check_nonneg("mu", self.mu, "-")
+
+
+class _ContactLog:
+    """Collision bookkeeping shared with the pymunk callbacks (picklable)."""
+
+    __slots__ = ("count", "touching")
+
+    def __init__(self) -> None:
+        self.touching = False
+        self.count = 0
+
+    def __getstate__(self):
+        return (self.touching, self.count)
+
+    def __setstate__(self, state) -> None:
+        self.touching, self.count = state
+
+
+def _on_begin(arbiter: pymunk.Arbiter, space: pymunk.Space, log: _ContactLog) -> None:
+    log.touching = True
+    log.count += 1
+
+
+def _on_touch(arbiter: pymunk.Arbiter, space: pymunk.Space, log: _ContactLog) -> None:
+    log.touching = True
+
+
+def _as_walls(walls: object) -> np.ndarray:
+    """(W, 4) float array from an array-like or an object with a ``walls`` attribute."""
+    walls = getattr(walls, "walls", walls)
+    arr = np.asarray(walls if walls is not None else np.zeros((0, 4)), dtype=float)
+    if arr.size == 0:
+        return np.zeros((0, 4))
+    if arr.ndim != 2 or arr.shape[1] != 4:
+        raise ValueError(f"walls must be a (W, 4) array [x1, y1, x2, y2] [m], got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("walls must be finite [m]; found NaN or inf")
+    return arr
+
+
+class World:
+    """pymunk space (no gravity), static walls, one vehicle, a ground friction field.
+
+    Args:
+        walls: (W, 4) segments ``[x1, y1, x2, y2]`` [m], or a map object with ``.walls``.
+        vehicle: from :func:`~mobrob_gym.world.make_vehicle` (owned by this world afterwards).
+        config: :class:`PhysicsConfig` (default: defaults).
+        ground: :class:`~mobrob_gym.world.ground.Ground` (default: uniform ``config.mu``).
+        start_pose: (x [m], y [m], theta [rad]).
+    """
+
+    def __init__(
+        self,
+        walls: object,
+        vehicle: Vehicle,
+        config: PhysicsConfig | None = None,
+        ground: Ground | None = None,
+        start_pose: tuple[float, float, float] | np.ndarray = (0.0, 0.0, 0.0),
+    ) -> None:
+        self.config = config if config is not None else PhysicsConfig()
+        self.ground = ground if ground is not None else Ground(mu=self.config.mu)
+        self.vehicle = vehicle
+        self.walls = _as_walls(walls)
+        space = pymunk.Space()
+        space.gravity = (0.0, 0.0)
+        space.iterations = self.config.solver_iterations
+        self.space = space
+        seg_shapes = []
+        for x1, y1, x2, y2 in self.walls.tolist():
+            seg = pymunk.Segment(space.static_body, (x1, y1), (x2, y2), self.config.wall_radius)
+            seg.friction = self.config.wall_friction
+            seg.elasticity = self.config.wall_elasticity
+            seg.collision_type = COLLISION_WALL
+            seg_shapes.append(seg)
+        vehicle.shape.friction = self.config.robot_friction
+        vehicle.shape.elasticity = self.config.wall_elasticity
+        space.add(vehicle.body, vehicle.shape, *seg_shapes)
+        self._log = _ContactLog()
+        space.on_collision(
+            COLLISION_ROBOT,
+            COLLISION_WALL,
+            begin=_on_begin,
+            pre_solve=_on_touch,
+            data=self._log,
+        )
+        self.time = 0.0  # [s]
+        self.collided = False
+        self.reset(start_pose)
+
+    @property
+    def collision_count(self) -> int:
+        """Robot-wall contacts begun since the last :meth:`reset`."""
+        return self._log.count
+
+    def _place(self, pose) -> None:
+        x, y, theta = (check_finite(n, float(v), u) for n, v, u in
+                       zip(("x", "y", "theta"), pose, ("m", "m", "rad"), strict=True))  # fmt: skip
+        self.vehicle.place(x, y, theta)
+        self.space.reindex_shapes_for_body(self.vehicle.body)
+
+    def reset(self, pose=(0.0, 0.0, 0.0)) -> None:
+        """Place the vehicle at rest at ``pose``; zero wheels, encoders, time and collisions."""
+        self._place(pose)
+        body = self.vehicle.body
+        body.velocity = (0.0, 0.0)
+        body.angular_velocity = 0.0
+        body.force = (0.0, 0.0)
+        body.torque = 0.0
+        self.vehicle.reset_state()
+        self.time = 0.0
+        self.collided = False
+        self._log.touching = False
+        self._log.count = 0
+
+    def teleport(self, pose) -> None:
+        """Move the vehicle to ``pose`` (kidnapping): velocities keep their body-frame values,
+        wheel spins and encoder counts are kept (odometry sees no jump)."""
+        body = self.vehicle.body
+        d_theta = float(pose[2]) - body.angle
+        vx, vy = body.velocity
+        c = math.cos(d_theta)
+        s = math.sin(d_theta)
+        self._place(pose)
+        body.velocity = (c * vx - s * vy, s * vx + c * vy)
+
+    def substep(self) -> None:
+        """One physics substep: wheel forces at the floor friction under each wheel, then
+        pymunk."""
+        dt = self.config.dt
+        veh = self.vehicle
+        ground = self.ground
+        if ground.patches:
+            mu = [ground.mu_at(x, y) for x, y in veh.wheel_positions()]
+            veh.apply_forces(dt, mu)
+        else:
+            veh.apply_forces(dt, ground.mu)
+        self.space.step(dt)
+
+    def step_control(self, n_substeps: int = 5) -> None:
+        """One control step: the vehicle's wheel-speed loops, then ``n_substeps`` substeps.
+
+        ``collided`` afterwards tells whether the robot touched a wall during this step.
+        """
+        dt = self.config.dt
+        log = self._log
+        log.touching = False
+        self.vehicle.control_update(n_substeps * dt)
+        veh = self.vehicle
+        space = self.space
+        ground = self.ground
+        if ground.patches:
+            for _ in range(n_substeps):
+                veh.apply_forces(dt, [ground.mu_at(x, y) for x, y in veh.wheel_positions()])
+                space.step(dt)
+        else:
+            mu = float(ground.mu)
+            for _ in range(n_substeps):
+                veh.apply_forces(dt, mu)
+                space.step(dt)
+        self.time += n_substeps * dt
+        self.collided = log.touching
