@@ -1,0 +1,201 @@
+"""Typed configuration of the localisers: one frozen dataclass per localiser, bundled.
+
+``LocaliserConfig(name="mcl", oracle=..., odometry=..., ekf=..., mcl=...)``: ``name`` picks the
+localiser that :func:`mobrob_gym.localisation.make_localiser` builds by default; each
+sub-config holds that localiser's parameters. Build from YAML-like mappings with
+``mobrob_gym.config.from_mapping(LocaliserConfig, {...})``.
+
+The shared pieces:
+
+- :class:`MotionNoiseConfig`: the seed's "trivial" motion model, noise on the odometry inputs.
+  A distance-kind increment ``d`` [m] gets a standard deviation ``a_rel * |d| + a_abs``, an
+  angle-kind increment a standard deviation ``a_angle`` [rad] (per prediction step).
+- :class:`SensorModelConfig`: what the filter believes about the absolute sensors' noise
+  (it may differ from the simulated noise on purpose).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from mobrob_gym.config import check_in_range, check_nonneg, check_positive
+
+__all__ = [
+    "LOCALISER_NAMES",
+    "EkfConfig",
+    "LikelihoodFieldConfig",
+    "LocaliserConfig",
+    "MclConfig",
+    "MotionNoiseConfig",
+    "OdometryConfig",
+    "OracleConfig",
+    "SensorModelConfig",
+]
+
+LOCALISER_NAMES = ("oracle", "odometry", "ekf", "mcl")
+
+
+def _check_int(name: str, value: Any, minimum: int, unit: str = "-") -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum} [{unit}], got {value!r}")
+    return int(value)
+
+
+def _check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+    return str(value)
+
+
+@dataclass(frozen=True)
+class MotionNoiseConfig:
+    """Noise on the odometry increments (per prediction step)."""
+
+    a_rel: float = 0.1  # [-] distance std per metre of that increment
+    a_abs: float = 0.005  # [m] distance std added per step (keeps a stopped robot honest)
+    a_angle: float = 0.01  # [rad] std of each angle-kind increment
+
+    def __post_init__(self) -> None:
+        check_nonneg("a_rel", self.a_rel)
+        check_nonneg("a_abs", self.a_abs, "m")
+        check_nonneg("a_angle", self.a_angle, "rad")
+
+
+@dataclass(frozen=True)
+class SensorModelConfig:
+    """The filter's model of the absolute sensors; ``use_*`` switch a source off."""
+
+    gps_std: float = 0.5  # [m] per axis
+    compass_std: float = 0.05  # [rad]
+    beacon_range_std: float = 0.1  # [m]
+    beacon_bearing_std: float = 0.05  # [rad]
+    use_gps: bool = True
+    use_compass: bool = True
+    use_beacons: bool = True
+
+    def __post_init__(self) -> None:
+        check_positive("gps_std", self.gps_std, "m")
+        check_positive("compass_std", self.compass_std, "rad")
+        check_positive("beacon_range_std", self.beacon_range_std, "m")
+        check_positive("beacon_bearing_std", self.beacon_bearing_std, "rad")
+
+
+@dataclass(frozen=True)
+class OracleConfig:
+    """The oracle has no parameters: it reports the true pose (ablation only)."""
+
+
+@dataclass(frozen=True)
+class OdometryConfig:
+    """Dead reckoning: covariance grown with the linearised motion-noise model."""
+
+    motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
+
+
+@dataclass(frozen=True)
+class EkfConfig:
+    """Extended Kalman filter on the vehicle's odometry model."""
+
+    motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
+    sensors: SensorModelConfig = field(default_factory=SensorModelConfig)
+    jacobian: str = "analytic"  # "analytic" (pose part closed form) | "numeric" (both by FD)
+    fd_step: float = 1e-6  # [m or rad] central finite-difference step
+    gate_chi2: float = 0.0  # [-] reject a measurement whose Mahalanobis^2 exceeds this; 0: off
+
+    def __post_init__(self) -> None:
+        _check_choice("jacobian", self.jacobian, ("analytic", "numeric"))
+        check_positive("fd_step", self.fd_step, "m or rad")
+        check_nonneg("gate_chi2", self.gate_chi2)
+
+
+@dataclass(frozen=True)
+class LikelihoodFieldConfig:
+    """Range-scan model of MCL: the likelihood field (see ``likelihood_field.py``)."""
+
+    resolution: float = 0.05  # [m] grid cell side
+    sigma_hit: float = 0.2  # [m] std of a beam end point about the nearest wall
+    z_hit: float = 0.9  # [-] weight of the Gaussian ("hit") part of the mixture
+    z_rand: float = 0.1  # [-] weight of the uniform part (density z_rand / max_range)
+    beam_exponent: float = 1.0  # [-] scales each beam's log-likelihood (< 1: tempered)
+    max_beams: int = 0  # [-] use at most this many evenly spaced beams; 0: all
+
+    def __post_init__(self) -> None:
+        check_positive("resolution", self.resolution, "m")
+        check_positive("sigma_hit", self.sigma_hit, "m")
+        check_in_range("z_hit", self.z_hit, 0.0, 1.0)
+        check_in_range("z_rand", self.z_rand, 1e-9, 1.0)
+        check_positive("beam_exponent", self.beam_exponent)
+        _check_int("max_beams", self.max_beams, 0)
+
+
+@dataclass(frozen=True)
+class MclConfig:
+    """Monte Carlo localisation (particle filter) like ROS Nav2 AMCL; see ``mcl.py``."""
+
+    n_particles: int = 300  # [-] particle count (tracking; also global without KLD)
+    motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
+    sensors: SensorModelConfig = field(default_factory=SensorModelConfig)
+    scan: LikelihoodFieldConfig = field(default_factory=LikelihoodFieldConfig)
+    use_scan: bool = True
+    resampler: str = "systematic"  # systematic | stratified | multinomial | residual
+    resample_threshold: float = 0.5  # [-] resample when ESS / N falls below this
+    # one update may not drop ESS / N below this: its log-likelihood is tempered (x beta <= 1)
+    min_ess_fraction: float = 0.1  # [-] 0: never temper
+    # augmented MCL (recovery from kidnapping); alpha_slow << alpha_fast
+    augmented: bool = True
+    alpha_slow: float = 0.001  # [-] rate of the long-term average of the measurement likelihood
+    alpha_fast: float = 0.1  # [-] rate of the short-term average
+    free_space_clearance: float = 0.0  # [m] clearance of global / injected particles from walls
+    # KLD-sampling (Fox 2003): the particle count adapts in [n_min, n_max] at each resampling
+    kld: bool = False
+    n_min: int = 100  # [-]
+    n_max: int = 3000  # [-] also the particle count of a global start with KLD on
+    kld_epsilon: float = 0.05  # [-] bound on the KL divergence
+    kld_delta: float = 0.01  # [-] probability that the bound is exceeded
+    kld_bin_xy: float = 0.5  # [m] histogram bin side
+    kld_bin_theta: float = math.radians(10.0)  # [rad] histogram bin width
+    # estimate: heaviest cluster when the belief is spread (see belief.py)
+    cluster_radius: float = 0.5  # [m] belief std beyond which clusters are looked for
+    cluster_heading: float = 0.5  # [rad] heading std beyond which clusters are looked for
+
+    def __post_init__(self) -> None:
+        _check_int("n_particles", self.n_particles, 1)
+        _check_choice(
+            "resampler", self.resampler, ("systematic", "stratified", "multinomial", "residual")
+        )
+        check_in_range("resample_threshold", self.resample_threshold, 0.0, 1.0)
+        check_in_range("min_ess_fraction", self.min_ess_fraction, 0.0, 1.0)
+        check_in_range("alpha_slow", self.alpha_slow, 0.0, 1.0)
+        check_in_range("alpha_fast", self.alpha_fast, 0.0, 1.0)
+        if self.augmented and not self.alpha_slow < self.alpha_fast:
+            raise ValueError(
+                f"alpha_slow must be < alpha_fast [-] for augmented MCL, got "
+                f"{self.alpha_slow} and {self.alpha_fast}"
+            )
+        check_nonneg("free_space_clearance", self.free_space_clearance, "m")
+        _check_int("n_min", self.n_min, 1)
+        _check_int("n_max", self.n_max, 1)
+        if self.n_max < self.n_min:
+            raise ValueError(f"n_max must be >= n_min [-], got {self.n_max} < {self.n_min}")
+        check_in_range("kld_epsilon", self.kld_epsilon, 1e-6, 1.0)
+        check_in_range("kld_delta", self.kld_delta, 1e-9, 0.5)
+        check_positive("kld_bin_xy", self.kld_bin_xy, "m")
+        check_positive("kld_bin_theta", self.kld_bin_theta, "rad")
+        check_positive("cluster_radius", self.cluster_radius, "m")
+        check_positive("cluster_heading", self.cluster_heading, "rad")
+
+
+@dataclass(frozen=True)
+class LocaliserConfig:
+    """Which localiser (``name``) and every localiser's parameters."""
+
+    name: str = "mcl"  # oracle | odometry | ekf | mcl
+    oracle: OracleConfig = field(default_factory=OracleConfig)
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    ekf: EkfConfig = field(default_factory=EkfConfig)
+    mcl: MclConfig = field(default_factory=MclConfig)
+
+    def __post_init__(self) -> None:
+        _check_choice("name", self.name, LOCALISER_NAMES)

@@ -1,0 +1,113 @@
+"""Dead reckoning: integrate the vehicle's odometry equations, grow an honest covariance.
+
+The pose follows the seed's equations exactly (``model.propagate``, SEED_NOTES section 1);
+nothing ever corrects it, so it drifts without bound (section 2). Its covariance grows by the
+linearised error model (the EKF's predict step without corrections)::
+
+    P' = F P F^T + G diag(sigma_u^2) G^T
+
+with ``F = df/dpose``, ``G = df/du`` (``linearise.py``) and ``sigma_u`` the motion-noise std
+of each increment (distance kind: ``a_rel |d| + a_abs`` [m], angle kind: ``a_angle`` [rad]).
+Wheel slip and collisions are not in the model, so the true error can exceed this covariance.
+
+Global mode (no known start) starts at the centre of the map's bounds with the std of a uniform
+distribution over them (``width / sqrt(12)``, heading ``pi / sqrt(3)``): it never converges.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from mobrob_gym.angles import wrap_angle
+from mobrob_gym.localisation.base import (
+    Estimate,
+    Localiser,
+    check_mode,
+    check_pose,
+    check_spread,
+    increment_std,
+    kind_masks,
+)
+from mobrob_gym.localisation.config import MotionNoiseConfig, OdometryConfig
+from mobrob_gym.localisation.linearise import propagate_jacobians
+
+__all__ = ["DeadReckoning"]
+
+
+class DeadReckoning(Localiser):
+    """Odometry-only localiser with a linearised covariance (see the module docstring)."""
+
+    name = "odometry"
+
+    def __init__(
+        self,
+        odometry_model: Any,
+        map: Any = None,
+        config: OdometryConfig | None = None,
+    ) -> None:
+        cfg = config or OdometryConfig()
+        self.model = odometry_model
+        self.map = map
+        self.config = cfg
+        self._noise: MotionNoiseConfig = cfg.motion_noise
+        self._distance_mask, _ = kind_masks(odometry_model)
+        self._analytic = True
+        self._fd_step = 1e-6
+        self.x: np.ndarray | None = None
+        self.P: np.ndarray | None = None
+
+    def reset(
+        self,
+        pose: np.ndarray | None = None,
+        spread: np.ndarray | None = None,
+        mode: str = "tracking",
+    ) -> None:
+        mode = check_mode(mode)
+        if mode == "global":
+            if self.map is None:
+                raise ValueError(f"{self.name}: global mode needs a map (its bounds)")
+            xmin, ymin, xmax, ymax = (float(b) for b in self.map.bounds)
+            self.x = np.array([(xmin + xmax) / 2, (ymin + ymax) / 2, 0.0])
+            std = np.array([(xmax - xmin), (ymax - ymin), 2 * math.pi]) / math.sqrt(12.0)
+        else:
+            if pose is None:
+                raise ValueError(f"{self.name}: tracking mode needs a start pose (3,)")
+            self.x = check_pose(pose)
+            std = check_spread(spread)
+        self.P = np.diag(std**2)
+
+    def _require(self) -> None:
+        if self.x is None:
+            raise RuntimeError(f"{self.name}: call reset() before predict/update/estimate")
+
+    def predict(self, increments: np.ndarray) -> None:
+        self._require()
+        u = np.asarray(increments, dtype=np.float64).reshape(-1)
+        if u.size != self._distance_mask.size or not np.all(np.isfinite(u)):
+            raise ValueError(
+                f"increments must be finite with shape ({self._distance_mask.size},) "
+                f"{tuple(self.model.increment_names)}, got {increments!r}"
+            )
+        n = self._noise
+        std = increment_std(u, self._distance_mask, n.a_rel, n.a_abs, n.a_angle)
+        x, f, g = propagate_jacobians(
+            self.model, self.x, u, step=self._fd_step, analytic_pose=self._analytic
+        )
+        p = f @ self.P @ f.T + (g * std**2) @ g.T
+        self.x = x
+        self.P = 0.5 * (p + p.T)
+
+    def update(self, readings: Any) -> None:
+        """Dead reckoning ignores the sensors."""
+        self._require()
+
+    def estimate(self) -> Estimate:
+        if self.x is None:
+            return Estimate(np.zeros(3), np.zeros((3, 3)), 1.0, False)
+        pose = self.x.copy()
+        pose[2] = wrap_angle(pose[2])
+        valid = bool(np.all(np.isfinite(pose)) and np.all(np.isfinite(self.P)))
+        return Estimate(pose, self.P.copy(), 1.0, valid)

@@ -1,0 +1,178 @@
+"""Likelihood field of a wall map: distance to the nearest wall and a per-cell beam log-likelihood.
+
+The field is a regular grid of square cells (side ``resolution`` [m]) over the map's bounds plus
+a margin of ``margin`` [m] on every side (the scan model uses ``max_range`` plus two cells, so
+every beam end point of a particle inside the bounds falls on the grid). Construction:
+
+1. rasterise the walls ``(W, 4) [x1, y1, x2, y2]`` by sampling each at a quarter of a cell;
+2. ``scipy.ndimage.distance_transform_edt`` finds, for every cell, the nearest wall cell;
+3. the distance stored for a cell is the exact distance from its centre to the nearest of
+   the wall segments owning the nearest wall cells of it and its 8 neighbours (exact at
+   almost every cell; off by at most about a cell near wall junctions);
+4. a flat float32 table holds, per cell, the log of a robust mixture (Thrun et al.,
+   *Probabilistic Robotics*, ch. 6.4; ROS AMCL's ``likelihood_field`` model)::
+
+       log( z_hit * N(d; 0, sigma_hit) + z_rand / max_range ) * beam_exponent
+
+   ``N`` is the normalised Gaussian density [1/m]; the ``z_rand`` floor means one bad beam
+   (an obstacle not on the map, a glass wall) costs a bounded amount and never zeroes a
+   particle. ``beam_exponent`` < 1 tempers the assumption that beams are independent.
+
+A map without walls gives an infinite distance everywhere and a flat (uninformative) table.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from mobrob_gym.config import check_in_range, check_nonneg, check_positive
+
+__all__ = ["LikelihoodField", "point_segment_distance"]
+
+
+def point_segment_distance(points: np.ndarray, walls: np.ndarray) -> np.ndarray:
+    """Distance [m] from each point ``(M, 2)`` to its own segment ``(M, 4)`` (rowwise)."""
+    p = np.asarray(points, dtype=np.float64)
+    w = np.asarray(walls, dtype=np.float64)
+    ax, ay = w[:, 0], w[:, 1]
+    dx, dy = w[:, 2] - ax, w[:, 3] - ay
+    length2 = dx * dx + dy * dy
+    safe = np.where(length2 > 0.0, length2, 1.0)
+    t = ((p[:, 0] - ax) * dx + (p[:, 1] - ay) * dy) / safe
+    t = np.where(length2 > 0.0, np.clip(t, 0.0, 1.0), 0.0)
+    return np.hypot(p[:, 0] - (ax + t * dx), p[:, 1] - (ay + t * dy))
+
+
+def _as_walls(walls: np.ndarray) -> np.ndarray:
+    w = np.asarray(walls, dtype=np.float64).reshape(-1, 4) if np.size(walls) else np.zeros((0, 4))
+    if not np.all(np.isfinite(w)):
+        raise ValueError("walls contain NaN or inf; walls must be (W, 4) [x1, y1, x2, y2] in [m]")
+    return w
+
+
+class LikelihoodField:
+    """Distance-to-wall grid and per-cell beam log-likelihood table of a wall map.
+
+    Attributes: ``resolution`` [m], ``origin`` (x0, y0) [m] of the grid's lower-left corner,
+    ``shape`` (ny, nx), ``distance`` (ny, nx) float64 [m] (cell-centre distance to the nearest
+    wall), ``log_table`` flat float32 (ny * nx,) [log(1/m)], index ``iy * nx + ix``,
+    ``log_floor`` the table value far from every wall.
+    """
+
+    def __init__(
+        self,
+        walls: np.ndarray,
+        bounds: tuple[float, float, float, float],
+        *,
+        max_range: float,
+        resolution: float = 0.05,
+        margin: float | None = None,
+        sigma_hit: float = 0.2,
+        z_hit: float = 0.9,
+        z_rand: float = 0.1,
+        beam_exponent: float = 1.0,
+    ) -> None:
+        self.resolution = check_positive("resolution", resolution, "m")
+        self.max_range = check_positive("max_range", max_range, "m")
+        self.sigma_hit = check_positive("sigma_hit", sigma_hit, "m")
+        self.z_hit = check_in_range("z_hit", z_hit, 0.0, 1.0)
+        self.z_rand = check_in_range("z_rand", z_rand, 0.0, 1.0)
+        if self.z_rand <= 0.0:
+            raise ValueError("z_rand must be > 0 [-] so that one bad beam cannot zero a particle")
+        self.beam_exponent = check_positive("beam_exponent", beam_exponent)
+        if margin is None:
+            margin = self.max_range + 2.0 * self.resolution
+        self.margin = check_nonneg("margin", margin, "m")
+        xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+        if not (xmax > xmin and ymax > ymin):
+            raise ValueError(
+                f"bounds must be (xmin, ymin, xmax, ymax) with max > min, got {bounds}"
+            )
+        self.bounds = (xmin, ymin, xmax, ymax)
+        res = self.resolution
+        self.origin = (xmin - self.margin, ymin - self.margin)
+        nx = math.ceil((xmax - xmin + 2.0 * self.margin) / res) + 1
+        ny = math.ceil((ymax - ymin + 2.0 * self.margin) / res) + 1
+        if nx * ny > 50_000_000:
+            raise ValueError(
+                f"likelihood field of {nx} x {ny} cells is too big; raise resolution [m] "
+                f"(now {res}) or lower the scanner's max_range [m]"
+            )
+        self.shape = (ny, nx)
+        self.walls = _as_walls(walls)
+        self.distance = self._distance_grid()
+        self.log_table = self._log_likelihood(self.distance).astype(np.float32).ravel()
+        self.log_floor = float(self._log_likelihood(np.array([np.inf]))[0])
+
+    # -- construction -----------------------------------------------------------------------
+    def _cell_centres(self) -> tuple[np.ndarray, np.ndarray]:
+        ny, nx = self.shape
+        x0, y0 = self.origin
+        res = self.resolution
+        return x0 + (np.arange(nx) + 0.5) * res, y0 + (np.arange(ny) + 0.5) * res
+
+    def _distance_grid(self) -> np.ndarray:
+        ny, nx = self.shape
+        walls = self.walls
+        if walls.shape[0] == 0:
+            return np.full((ny, nx), np.inf)
+        res = self.resolution
+        x0, y0 = self.origin
+        lengths = np.hypot(walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1])
+        n_pts = np.ceil(lengths / (0.25 * res)).astype(np.int64) + 1
+        wall_id = np.repeat(np.arange(walls.shape[0]), n_pts)
+        starts = np.cumsum(n_pts) - n_pts
+        step = np.arange(wall_id.size) - starts[wall_id]
+        t = step / np.maximum(n_pts[wall_id] - 1, 1)
+        px = walls[wall_id, 0] + t * (walls[wall_id, 2] - walls[wall_id, 0])
+        py = walls[wall_id, 1] + t * (walls[wall_id, 3] - walls[wall_id, 1])
+        ix = np.floor((px - x0) / res).astype(np.int64)
+        iy = np.floor((py - y0) / res).astype(np.int64)
+        on_grid = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        if not np.any(on_grid):
+            return np.full((ny, nx), np.inf)
+        owner = np.full((ny, nx), -1, dtype=np.int64)
+        owner[iy[on_grid], ix[on_grid]] = wall_id[on_grid]
+        _, (near_y, near_x) = ndimage.distance_transform_edt(owner < 0, return_indices=True)
+        near_wall = owner[near_y, near_x]
+        cx, cy = self._cell_centres()
+        gx, gy = np.meshgrid(cx, cy)
+        centres = np.column_stack([gx.ravel(), gy.ravel()])
+        dist = point_segment_distance(centres, walls[near_wall.ravel()])
+        # where a neighbour's nearest wall differs (Voronoi borders, wall junctions sharing a
+        # cell), that wall may be nearer: take the minimum over the 3 x 3 neighbours' walls
+        padded = np.pad(near_wall, 1, mode="edge")
+        for dy in range(3):
+            for dx in range(3):
+                cand = padded[dy : dy + ny, dx : dx + nx].ravel()
+                idx = np.flatnonzero(cand != near_wall.ravel())
+                if idx.size:
+                    d = point_segment_distance(centres[idx], walls[cand[idx]])
+                    dist[idx] = np.minimum(dist[idx], d)
+        return dist.reshape(ny, nx)
+
+    def _log_likelihood(self, d: np.ndarray) -> np.ndarray:
+        s = self.sigma_hit
+        with np.errstate(over="ignore"):
+            gauss = np.exp(-0.5 * (d / s) ** 2) / (s * math.sqrt(2.0 * math.pi))
+        return self.beam_exponent * np.log(self.z_hit * gauss + self.z_rand / self.max_range)
+
+    # -- queries ----------------------------------------------------------------------------
+    def cell_index(self, points: np.ndarray) -> np.ndarray:
+        """Flat cell index ``iy * nx + ix`` of points ``(M, 2)`` [m], clamped onto the grid."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        ny, nx = self.shape
+        ix = np.clip(np.floor((p[:, 0] - self.origin[0]) / self.resolution), 0, nx - 1)
+        iy = np.clip(np.floor((p[:, 1] - self.origin[1]) / self.resolution), 0, ny - 1)
+        return iy.astype(np.int64) * nx + ix.astype(np.int64)
+
+    def distance_at(self, points: np.ndarray) -> np.ndarray:
+        """Distance [m] to the nearest wall at points ``(M, 2)`` (cell lookup, clamped)."""
+        return self.distance.ravel()[self.cell_index(points)]
+
+    def log_likelihood_at(self, points: np.ndarray) -> np.ndarray:
+        """Per-beam log-likelihood at beam end points ``(M, 2)`` [m] (cell lookup, clamped)."""
+        return self.log_table[self.cell_index(points)].astype(np.float64)

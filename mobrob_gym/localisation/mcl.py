@@ -1,0 +1,448 @@
+"""Monte Carlo localisation (particle filter), like ROS Nav2 AMCL; vectorised over (N, 3) arrays.
+
+The seed's three phases (SEED_NOTES section 4), in this order per control step::
+
+    predict(u):   [resample if due, with augmented-MCL injection / KLD count]  ->  motion
+    update(z):    weights *= p(z | particle)      (log domain, normalised with logsumexp)
+    estimate():   summary of the weighted set     (belief.py rule)
+
+Resampling is deferred to the start of the next :meth:`predict`, so :meth:`estimate` always
+summarises the weighted posterior and freshly injected random particles are weighted by a
+measurement before any estimate sees them.
+
+- **Motion** (the seed's trivial model, noise on the inputs): each particle moves by
+  ``model.propagate`` with its own noised increments; a distance-kind increment ``d`` [m] gets
+  std ``a_rel |d| + a_abs``, an angle-kind increment std ``a_angle`` [rad].
+- **Measurement**: the range scan through the likelihood field (``likelihood_field.py``,
+  ``scan_model.py``: robust ``z_hit`` Gaussian + ``z_rand`` mixture per beam, max-range beams
+  skipped); GPS as an isotropic Gaussian on position (``gps_std``); compass as a von Mises
+  density on the wrapped heading error (concentration ``1 / compass_std^2``, normalised by its
+  Gaussian approximation); beacon sightings ``[landmark index, range, bearing]`` as Gaussians
+  on range and wrapped bearing. Missing readings (None) are skipped.
+- **Tempering** (a guard against particle depletion, strongest in global mode where a peaked
+  16-beam likelihood would otherwise put all weight on one lucky particle, often on a
+  look-alike pose): if one update would drop ESS / N below ``min_ess_fraction``, its
+  log-likelihood is multiplied by the largest ``beta <= 1`` (bisection) that keeps ESS / N at
+  that floor (``last_temper`` records it). Tracking with a good belief rarely triggers it.
+- **Resampling** with the configured resampler (``resampling.py``, systematic by default) when
+  ``ESS / N < resample_threshold``, or when augmented MCL wants to inject particles.
+- **Augmented MCL** (Thrun et al., *Probabilistic Robotics*, table 8.3): ``w_slow``, ``w_fast``
+  are exponential averages (rates ``alpha_slow << alpha_fast``) of the measurement likelihood
+  per measurement term (the geometric mean over beams and readings of the weighted mean
+  likelihood, so the number of beams does not set the scale); at resampling
+  ``round(max(0, 1 - w_fast / w_slow) * N)`` particles are replaced by poses drawn uniformly
+  over ``map.free_space_sample`` with a uniform heading, and both averages restart (as Nav2).
+- **KLD-sampling** (``kld.py``) when ``kld`` is on: the count adapts in ``[n_min, n_max]`` at
+  each resampling.
+- **Global mode**: particles uniform over the map's free space (``n_max`` of them with KLD on,
+  else ``n_particles``); **tracking**: Gaussian about the given pose with std ``spread``.
+
+All randomness comes from the Generator given at construction: same seed, same results.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from mobrob_gym.angles import wrap_angle
+from mobrob_gym.localisation.base import (
+    Estimate,
+    Localiser,
+    check_mode,
+    check_pose,
+    check_spread,
+    kind_masks,
+    reading,
+)
+from mobrob_gym.localisation.belief import summarise
+from mobrob_gym.localisation.config import MclConfig
+from mobrob_gym.localisation.kld import kld_resample, upper_quantile
+from mobrob_gym.localisation.likelihood_field import LikelihoodField
+from mobrob_gym.localisation.resampling import get_resampler
+from mobrob_gym.localisation.scan_model import ScanLikelihood
+
+__all__ = ["MonteCarloLocaliser"]
+
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+class MonteCarloLocaliser(Localiser):
+    """Particle-filter localiser (see the module docstring).
+
+    ``map`` needs ``walls``, ``bounds``, ``landmarks`` and ``free_space_sample(rng, n,
+    clearance)`` (global mode and injection); ``scanner`` (optional) needs ``beam_angles`` and
+    ``config.max_range``. Exposes ``particles`` (N, 3), ``weights`` (N,), ``ess``,
+    ``n_particles``, ``field`` (the likelihood field or None) and counters ``n_resamples``,
+    ``last_injected``, ``total_injected``.
+    """
+
+    name = "mcl"
+
+    def __init__(
+        self,
+        odometry_model: Any,
+        map: Any,
+        scanner: Any = None,
+        config: MclConfig | None = None,
+        rng: np.random.Generator | None = None,
+    ) -> None:
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError("mcl needs a numpy.random.Generator (rng=np.random.default_rng(seed))")
+        cfg = config or MclConfig()
+        self.config = cfg
+        self.model = odometry_model
+        self.map = map
+        self.rng = rng
+        dist, _ = kind_masks(odometry_model)
+        n = cfg.motion_noise
+        self._k = dist.size
+        self._std_rel = np.where(dist, n.a_rel, 0.0)
+        self._std_abs = np.where(dist, n.a_abs, n.a_angle)
+        self._resampler = get_resampler(cfg.resampler)
+        self._z = upper_quantile(cfg.kld_delta)
+        self.field: LikelihoodField | None = None
+        self._scan: ScanLikelihood | None = None
+        if scanner is not None and cfg.use_scan:
+            if map is None:
+                raise ValueError("mcl with a range scanner needs a map (walls and bounds)")
+            max_range = float(scanner.config.max_range)
+            s = cfg.scan
+            self.field = LikelihoodField(
+                map.walls,
+                map.bounds,
+                max_range=max_range,
+                resolution=s.resolution,
+                sigma_hit=s.sigma_hit,
+                z_hit=s.z_hit,
+                z_rand=s.z_rand,
+                beam_exponent=s.beam_exponent,
+            )
+            cap = max(cfg.n_particles, cfg.n_max if cfg.kld else 0)
+            self._scan = ScanLikelihood(
+                self.field, scanner.beam_angles, max_range, s.max_beams, capacity=cap
+            )
+        lm = None if map is None else getattr(map, "landmarks", None)
+        self._landmarks = np.zeros((0, 2)) if lm is None else np.asarray(lm, float).reshape(-1, 2)
+        self._p: np.ndarray | None = None
+        self._logw = np.zeros(0)
+        self._w = np.zeros(0)
+        self._ess = 0.0
+        self._log_slow: float | None = None
+        self._log_fast: float | None = None
+        self._estimate: Estimate | None = None
+        self._degenerate = False
+        self.n_resamples = 0
+        self.last_injected = 0
+        self.total_injected = 0
+        self.last_temper = 1.0
+
+    # -- state ------------------------------------------------------------------------------
+    @property
+    def particles(self) -> np.ndarray:
+        """(N, 3) particle poses [m, m, rad] (read-only view)."""
+        self._require()
+        return _read_only(self._p)
+
+    @property
+    def weights(self) -> np.ndarray:
+        """(N,) normalised weights (read-only view)."""
+        self._require()
+        return _read_only(self._w)
+
+    @property
+    def ess(self) -> float:
+        """Effective sample size ``1 / sum(w^2)`` [-]."""
+        return self._ess
+
+    @property
+    def n_particles(self) -> int:
+        return 0 if self._p is None else int(self._p.shape[0])
+
+    def _require(self) -> None:
+        if self._p is None:
+            raise RuntimeError("mcl: call reset() before predict/update/particles")
+
+    def _set(self, particles: np.ndarray) -> None:
+        n = particles.shape[0]
+        self._p = particles
+        self._logw = np.full(n, -math.log(n))
+        self._w = np.full(n, 1.0 / n)
+        self._ess = float(n)
+        self._estimate = None
+        self._degenerate = False
+
+    def load_belief(self, particles: np.ndarray, weights: np.ndarray | None = None) -> None:
+        """Replace the belief by ``particles`` (N, 3) with optional ``weights`` (N,)."""
+        p = np.array(particles, dtype=np.float64).reshape(-1, 3)
+        if p.shape[0] == 0:
+            raise ValueError("load_belief needs at least one particle")
+        self._set(p)
+        if weights is not None:
+            w = np.asarray(weights, dtype=np.float64)
+            if w.shape != (p.shape[0],) or np.any(w < 0) or not w.sum() > 0:
+                raise ValueError("weights must be (N,) non-negative with a positive sum")
+            with np.errstate(divide="ignore"):
+                self._normalise(np.log(w))
+
+    def _uniform_free(self, n: int) -> np.ndarray:
+        if self.map is None:
+            raise ValueError("mcl: global mode and recovery need a map with free space")
+        clearance = self.config.free_space_clearance
+        try:
+            xy = np.asarray(self.map.free_space_sample(self.rng, n, clearance), dtype=np.float64)
+        except ValueError as err:
+            raise ValueError(
+                f"mcl: cannot draw {n} poses in the map's free space (clearance "
+                f"{clearance} [m]): {err}"
+            ) from err
+        if xy.shape != (n, 2) or not np.all(np.isfinite(xy)):
+            raise ValueError(
+                f"mcl: the map has no usable free space for global localisation (asked for "
+                f"{n} points with clearance {clearance} [m], got shape {xy.shape})"
+            )
+        th = self.rng.uniform(-math.pi, math.pi, n)
+        return np.column_stack([xy, th])
+
+    def reset(
+        self,
+        pose: np.ndarray | None = None,
+        spread: np.ndarray | None = None,
+        mode: str = "tracking",
+    ) -> None:
+        cfg = self.config
+        if check_mode(mode) == "global":
+            self._set(self._uniform_free(cfg.n_max if cfg.kld else cfg.n_particles))
+        else:
+            if pose is None:
+                raise ValueError("mcl: tracking mode needs a start pose (3,); or use mode='global'")
+            p0, s = check_pose(pose), check_spread(spread)
+            p = p0 + self.rng.standard_normal((cfg.n_particles, 3)) * s
+            p[:, 2] = wrap_angle(p[:, 2])
+            self._set(p)
+        self._log_slow = self._log_fast = None
+        self.n_resamples = self.last_injected = self.total_injected = 0
+
+    # -- motion -----------------------------------------------------------------------------
+    def predict(self, increments: np.ndarray) -> None:
+        """Resample if due (see :meth:`resample_if_due`), then move every particle (noised)."""
+        self._require()
+        u = np.asarray(increments, dtype=np.float64)
+        if u.shape != (self._k,) or not np.all(np.isfinite(u)):
+            raise ValueError(
+                f"increments must be finite with shape ({self._k},) "
+                f"{tuple(self.model.increment_names)}, got {increments!r}"
+            )
+        self.resample_if_due()
+        std = np.abs(u) * self._std_rel + self._std_abs
+        noised = self.rng.standard_normal((self._p.shape[0], self._k))
+        noised *= std
+        noised += u
+        self._p = np.asarray(self.model.propagate(self._p, noised), dtype=np.float64)
+        self._estimate = None
+
+    # -- resampling -------------------------------------------------------------------------
+    def injection_probability(self) -> float:
+        """Augmented MCL's ``max(0, 1 - w_fast / w_slow)`` (0 when off or not yet averaged)."""
+        if not self.config.augmented or self._log_slow is None or self._log_fast is None:
+            return 0.0
+        return max(0.0, 1.0 - math.exp(min(0.0, self._log_fast - self._log_slow)))
+
+    def resample_if_due(self) -> bool:
+        """Resample when ``ESS / N < resample_threshold`` or particles are to be injected."""
+        self._require()
+        cfg = self.config
+        n = self._p.shape[0]
+        n_inject = int(self.injection_probability() * n + 0.5)
+        self.last_injected = 0
+        if self._ess >= cfg.resample_threshold * n and n_inject == 0:
+            return False
+        if cfg.kld:
+            idx = kld_resample(
+                self._p,
+                self._w,
+                self.rng,
+                self._resampler,
+                n_min=cfg.n_min,
+                n_max=cfg.n_max,
+                epsilon=cfg.kld_epsilon,
+                z=self._z,
+                bin_xy=cfg.kld_bin_xy,
+                bin_theta=cfg.kld_bin_theta,
+            )
+        else:
+            idx = self._resampler(self._w, self.rng)
+        new = self._p[idx]
+        if n_inject > 0:
+            n_inject = min(n_inject, new.shape[0])
+            where = self.rng.choice(new.shape[0], size=n_inject, replace=False)
+            new[where] = self._uniform_free(n_inject)
+            self.last_injected = n_inject
+            self.total_injected += n_inject
+        self._set(new)
+        self.n_resamples += 1
+        return True
+
+    # -- measurement ------------------------------------------------------------------------
+    def update(self, readings: Any) -> None:
+        """Weight the particles by the likelihood of ``readings`` (see the module docstring)."""
+        self._require()
+        p = self._p
+        ll: np.ndarray | None = None
+        terms = 0
+        if self._scan is not None:
+            ranges = reading(readings, "ranges")
+            if ranges is not None:
+                scan_ll = self._scan(p, ranges)
+                if self._scan.n_used:
+                    ll = scan_ll  # float32; promoted to float64 when added to the weights
+                    terms += self._scan.n_used
+        sm = self.config.sensors
+        gps = reading(readings, "gps") if sm.use_gps else None
+        if gps is not None:
+            gx, gy = _finite_pair(gps, "readings.gps")
+            inv = 1.0 / sm.gps_std**2
+            g = ((p[:, 0] - gx) ** 2 + (p[:, 1] - gy) ** 2) * (-0.5 * inv)
+            g += math.log(inv) - _LOG_2PI
+            ll = g if ll is None else ll + g
+            terms += 1
+        compass = reading(readings, "compass") if sm.use_compass else None
+        if compass is not None:
+            z = float(compass)
+            if not math.isfinite(z):
+                raise ValueError(f"readings.compass must be finite [rad], got {compass!r}")
+            kappa = 1.0 / sm.compass_std**2
+            c = (np.cos(p[:, 2] - z) - 1.0) * kappa
+            c += 0.5 * (math.log(kappa) - _LOG_2PI)
+            ll = c if ll is None else ll + c
+            terms += 1
+        beacons = reading(readings, "beacons") if sm.use_beacons else None
+        if beacons is not None and np.size(beacons):
+            bl, m = self._beacon_loglik(np.asarray(beacons, dtype=np.float64).reshape(-1, 3))
+            ll = bl if ll is None else ll + bl
+            terms += m
+        if ll is None:
+            return
+        prior = self._logw
+        log_avg = self._normalise(prior + ll)
+        self.last_temper = 1.0
+        floor = self.config.min_ess_fraction * self._p.shape[0]
+        if log_avg is not None and self._ess < floor and floor > 1.0:
+            self.last_temper = beta = self._temper(prior, ll, floor)
+            log_avg = self._normalise(prior + beta * ll)
+        if log_avg is not None and terms:
+            self._track_likelihood(log_avg / terms)
+
+    @staticmethod
+    def _temper(prior: np.ndarray, ll: np.ndarray, floor: float) -> float:
+        """Largest ``beta`` in (0, 1] (bisection) with ESS of ``prior + beta ll`` >= ``floor``."""
+
+        def ess(beta: float) -> float:
+            x = prior + beta * ll
+            e = np.exp(x - x.max())
+            return float(e.sum() ** 2 / (e @ e))
+
+        lo, hi = 0.0, 1.0
+        for _ in range(10):
+            mid = 0.5 * (lo + hi)
+            if ess(mid) >= floor:
+                lo = mid
+            else:
+                hi = mid
+        return max(lo, 1e-3)
+
+    def _beacon_loglik(self, sightings: np.ndarray) -> tuple[np.ndarray, int]:
+        sm = self.config.sensors
+        idx = sightings[:, 0].astype(np.int64)
+        if np.any(idx < 0) or np.any(idx >= self._landmarks.shape[0]):
+            raise ValueError(
+                f"beacon landmark index out of range 0..{self._landmarks.shape[0] - 1}: "
+                f"{idx.tolist()} (does the map have the landmarks the sensor sees?)"
+            )
+        lm = self._landmarks[idx]
+        dx = lm[None, :, 0] - self._p[:, 0:1]
+        dy = lm[None, :, 1] - self._p[:, 1:2]
+        er = (np.hypot(dx, dy) - sightings[None, :, 1]) / sm.beacon_range_std
+        eb = wrap_angle(sightings[None, :, 2] - (np.arctan2(dy, dx) - self._p[:, 2:3]))
+        eb = eb / sm.beacon_bearing_std
+        const = -math.log(sm.beacon_range_std * sm.beacon_bearing_std) - _LOG_2PI
+        return (-0.5 * (er * er + eb * eb)).sum(axis=1) + idx.size * const, 2 * idx.size
+
+    def _normalise(self, logw: np.ndarray) -> float | None:
+        """Store normalised log-weights; return log of the weighted mean likelihood."""
+        top = float(logw.max())
+        if not math.isfinite(top):  # cannot happen with the z_rand floor; stay usable anyway
+            self._set(self._p)
+            self._degenerate = True
+            return None
+        e = np.exp(logw - top)
+        total = float(e.sum())
+        log_total = top + math.log(total)
+        logw -= log_total
+        e *= 1.0 / total
+        self._logw, self._w = logw, e
+        self._ess = float(1.0 / (e @ e))
+        self._estimate = None
+        self._degenerate = False
+        return log_total
+
+    def _track_likelihood(self, log_avg: float) -> None:
+        cfg = self.config
+        if not cfg.augmented:
+            return
+        if self._log_slow is None or self._log_fast is None:
+            self._log_slow = self._log_fast = log_avg
+            return
+        self._log_slow = _log_ema(self._log_slow, log_avg, cfg.alpha_slow)
+        self._log_fast = _log_ema(self._log_fast, log_avg, cfg.alpha_fast)
+
+    # -- estimate ---------------------------------------------------------------------------
+    def estimate(self) -> Estimate:
+        if self._p is None:
+            return Estimate(np.zeros(3), np.zeros((3, 3)), 0.0, False)
+        if self._estimate is None:
+            cfg = self.config
+            bounds = self._bounds()
+            pose, cov, _ = summarise(
+                self._p, self._w, bounds, cfg.cluster_radius, cfg.cluster_heading
+            )
+            valid = (
+                not self._degenerate and bool(np.all(np.isfinite(pose))) and np.isfinite(cov).all()
+            )
+            n = self._p.shape[0]
+            self._estimate = Estimate(pose, cov, self._ess / n, bool(valid))
+        e = self._estimate
+        return Estimate(e.pose.copy(), e.cov.copy(), e.ess_fraction, e.valid)
+
+    def _bounds(self) -> tuple[float, float, float, float]:
+        if self.map is not None:
+            return tuple(float(b) for b in self.map.bounds)  # type: ignore[return-value]
+        lo, hi = self._p[:, :2].min(axis=0), self._p[:, :2].max(axis=0)
+        return (float(lo[0]), float(lo[1]), float(hi[0]) + 1e-9, float(hi[1]) + 1e-9)
+
+
+def _log_ema(log_avg: float, log_x: float, alpha: float) -> float:
+    """``log((1 - alpha) avg + alpha x)`` from logs, without overflow or underflow."""
+    if alpha <= 0.0:
+        return log_avg
+    if alpha >= 1.0:
+        return log_x
+    a = math.log1p(-alpha) + log_avg
+    b = math.log(alpha) + log_x
+    top = max(a, b)
+    return top + math.log(math.exp(a - top) + math.exp(b - top))
+
+
+def _finite_pair(value: Any, what: str) -> tuple[float, float]:
+    v = np.asarray(value, dtype=np.float64).reshape(-1)
+    if v.shape != (2,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{what} must be a finite (x [m], y [m]), got {value!r}")
+    return float(v[0]), float(v[1])
