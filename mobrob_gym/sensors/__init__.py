@@ -1,0 +1,34 @@
+"""Sensors: range scanner, beacons, GPS, compass, gyro; one ``SensorReadings`` per step.
+
+Every noise draw comes from a ``numpy.random.Generator`` handed in. Wheel encoders live with
+the vehicle (``mobrob_gym.world``); odometry comes out of the physics.
+"""
+
+from mobrob_gym.sensors.beacons import BeaconConfig, BeaconSensor
+from mobrob_gym.sensors.gps import Gps, GpsConfig
+from mobrob_gym.sensors.inertial import Compass, CompassConfig, Gyro, GyroConfig
+from mobrob_gym.sensors.raycast import NumpyRayCaster, cast_rays
+from mobrob_gym.sensors.raycast_pymunk import PymunkRayCaster
+from mobrob_gym.sensors.readings import SensorReadings
+from mobrob_gym.sensors.scanner import RangeScanner, RangeScannerConfig, beam_angles_for
+from mobrob_gym.sensors.suite import SensorsConfig, SensorSuite
+
+__all__ = [
+    "BeaconConfig",
+    "BeaconSensor",
+    "Compass",
+    "CompassConfig",
+    "Gps",
+    "GpsConfig",
+    "Gyro",
+    "GyroConfig",
+    "NumpyRayCaster",
+    "PymunkRayCaster",
+    "RangeScanner",
+    "RangeScannerConfig",
+    "SensorReadings",
+    "SensorSuite",
+    "SensorsConfig",
+    "beam_angles_for",
+    "cast_rays",
+]

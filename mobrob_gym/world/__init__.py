@@ -49,3 +49,31 @@ __all__ = [
 ]
 
 # --- maps (maps engineer: add `from .maps import ...` and `__all__ += [...]` here) ----------
+from .map_io import load_map, map_from_dict, map_to_dict, save_map
+from .maps import (
+    MAP_KINDS,
+    Map,
+    centre_line,
+    corridor_map,
+    make_map,
+    open_map,
+    point_segment_distance,
+    rooms_map,
+    symmetric_map,
+)
+
+__all__ += [
+    "MAP_KINDS",
+    "Map",
+    "centre_line",
+    "corridor_map",
+    "load_map",
+    "make_map",
+    "map_from_dict",
+    "map_to_dict",
+    "open_map",
+    "point_segment_distance",
+    "rooms_map",
+    "save_map",
+    "symmetric_map",
+]

@@ -1,0 +1,101 @@
+"""Beacon sensor: range-bearing sightings of the map's landmarks.
+
+A landmark ``j`` at ``(lx, ly)`` [m] is sighted from pose ``(x, y, theta)`` if its true range
+is at most ``max_range`` [m], its bearing lies within ``+-fov/2`` [rad] of the heading, (with
+``line_of_sight``) no wall crosses the open segment from the robot to it, and it passes the
+``detect_prob`` draw. Each sighting is a row ``[j, range + N(0, range_std), wrap(bearing +
+N(0, bearing_std))]`` ([-], [m], [rad] robot frame), range clipped at 0; rows in ascending
+``j``. No sighting gives a ``(0, 3)`` array.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mobrob_gym.config import check_in_range, check_nonneg, check_positive
+from mobrob_gym.sensors.raycast import as_walls
+
+__all__ = ["BeaconConfig", "BeaconSensor", "segments_blocked"]
+
+
+@dataclass(frozen=True)
+class BeaconConfig:
+    """Beacon (landmark) sensor parameters."""
+
+    max_range: float = 6.0  # landmarks farther than this are not seen [m]
+    fov: float = 2.0 * math.pi  # field of view centred on the heading [rad]
+    range_std: float = 0.05  # Gaussian noise on the range [m]
+    bearing_std: float = 0.02  # Gaussian noise on the bearing [rad]
+    detect_prob: float = 1.0  # chance that a visible landmark is reported [-]
+    line_of_sight: bool = True  # walls hide landmarks behind them
+
+    def __post_init__(self) -> None:
+        check_positive("beacons.max_range", self.max_range, "m")
+        check_in_range("beacons.fov", self.fov, 1e-9, 2.0 * math.pi, "rad")
+        check_nonneg("beacons.range_std", self.range_std, "m")
+        check_nonneg("beacons.bearing_std", self.bearing_std, "rad")
+        check_in_range("beacons.detect_prob", self.detect_prob, 0.0, 1.0)
+        if not isinstance(self.line_of_sight, bool):
+            raise ValueError(f"beacons.line_of_sight must be a bool, got {self.line_of_sight!r}")
+
+    def scaled(self, factor: float) -> BeaconConfig:
+        """This config with its noise stds multiplied by ``factor`` [-]."""
+        return dataclasses.replace(
+            self, range_std=self.range_std * factor, bearing_std=self.bearing_std * factor
+        )
+
+
+def segments_blocked(origin: np.ndarray, targets: np.ndarray, walls: np.ndarray) -> np.ndarray:
+    """``(M,)`` bool: does any wall cross the segment from ``origin (2,)`` to each target?
+
+    Touching at the target itself (``t = 1``) does not block, so a landmark mounted on a wall
+    stays visible from the wall's own side.
+    """
+    w = as_walls(walls)
+    targets = np.asarray(targets, dtype=np.float64).reshape(-1, 2)
+    if w.shape[0] == 0 or targets.shape[0] == 0:
+        return np.zeros(targets.shape[0], dtype=bool)
+    d = targets - origin  # (M, 2)
+    p = w[:, :2] - origin  # (W, 2)
+    e = w[:, 2:] - w[:, :2]
+    den = d[:, :1] * e[:, 1] - d[:, 1:] * e[:, 0]  # cross(d, e) (M, W)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (p[:, 0] * e[:, 1] - p[:, 1] * e[:, 0]) / den  # along the sight line
+        t = (p[:, 0] * d[:, 1:] - p[:, 1] * d[:, :1]) / den  # along the wall
+    hit = (s >= 0.0) & (s < 1.0 - 1e-9) & (t >= 0.0) & (t <= 1.0)
+    return hit.any(axis=1)
+
+
+class BeaconSensor:
+    """``read(pose, landmarks, rng) -> (M, 3)`` [index, range [m], bearing [rad]]."""
+
+    def __init__(self, config: BeaconConfig | None = None, walls: np.ndarray | None = None):
+        self.config = config if config is not None else BeaconConfig()
+        self.walls = as_walls(np.zeros((0, 4)) if walls is None else walls)
+
+    def read(self, pose: np.ndarray, landmarks: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Sightings from the true ``pose`` ``(x, y, theta)`` of ``landmarks (L, 2)`` [m]."""
+        cfg = self.config
+        lm = np.asarray(landmarks, dtype=np.float64).reshape(-1, 2)
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+        dx, dy = lm[:, 0] - x, lm[:, 1] - y
+        rng_true = np.hypot(dx, dy)
+        bearing = (np.arctan2(dy, dx) - th + math.pi) % (2.0 * math.pi) - math.pi
+        seen = rng_true <= cfg.max_range
+        if cfg.fov < 2.0 * math.pi:
+            seen &= np.abs(bearing) <= cfg.fov / 2.0
+        idx = np.flatnonzero(seen)
+        if cfg.line_of_sight and idx.size and self.walls.shape[0]:
+            idx = idx[~segments_blocked(np.array((x, y)), lm[idx], self.walls)]
+        if cfg.detect_prob < 1.0 and idx.size:
+            idx = idx[rng.random(idx.size) < cfg.detect_prob]
+        out = np.empty((idx.size, 3))
+        out[:, 0] = idx
+        out[:, 1] = np.maximum(rng_true[idx] + rng.normal(0.0, cfg.range_std, idx.size), 0.0)
+        b = bearing[idx] + rng.normal(0.0, cfg.bearing_std, idx.size)
+        out[:, 2] = (b + math.pi) % (2.0 * math.pi) - math.pi
+        return out

@@ -1,0 +1,31 @@
+"""One control step's sensor readings, as the localisers receive them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SensorReadings"]
+
+
+@dataclass(slots=True)
+class SensorReadings:
+    """What the sensors reported at sim time ``t`` [s]; None where a sensor is off or silent.
+
+    - ``ranges``: scanner ranges ``(B,)`` [m] at the scanner's ``beam_angles``.
+    - ``gps``: a position fix ``(2,)`` [m] (only when one was due and not in a dropout).
+    - ``compass``: absolute heading [rad].
+    - ``gyro``: yaw rate [rad/s] (includes the gyro's bias).
+    - ``beacons``: sightings ``(M, 3)`` [landmark index, range [m], bearing [rad] robot frame].
+    - ``true_pose``: the true pose ``(3,)`` [m, m, rad]; only the ``oracle`` localiser may
+      read it (the ablation without localisation error).
+    """
+
+    ranges: np.ndarray | None
+    gps: np.ndarray | None
+    compass: float | None
+    gyro: float | None
+    beacons: np.ndarray | None
+    true_pose: np.ndarray
+    t: float
