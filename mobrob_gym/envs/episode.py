@@ -51,14 +51,15 @@ def build_track(cfg: EnvConfig, min_turn_radius: float, rng: np.random.Generator
     radius = max(t.turn_radius_margin * min_turn_radius, 0.6)
     if t.spec is not None:
         return path_from_spec({"corridor": t.corridor, **dict(t.spec)})
+    # keep the corridor map's walls (at wall_distance) inside the bounds and apart
+    wall = max(cfg.map.wall_distance, t.corridor)
+    room = {"margin": wall - t.corridor, "self_clearance": 2.0 * wall + 0.2}
     if t.name == "random":
-        return random_track(
-            rng, min_turn_radius=radius, length=t.random_length, bounds=bounds, corridor=t.corridor
-        )
+        return random_track(rng, min_turn_radius=radius, length=t.random_length, bounds=bounds,
+                            corridor=t.corridor, **room)
     if t.name == "random_polyline":
-        return random_polyline_track(
-            rng, length=t.random_length, bounds=bounds, corridor=t.corridor
-        )
+        return random_polyline_track(rng, length=t.random_length, bounds=bounds,
+                                     corridor=t.corridor, **room)
     return make_track(t.name, scale=t.scale, corridor=t.corridor)
 
 

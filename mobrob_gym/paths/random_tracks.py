@@ -1,0 +1,315 @@
+"""Seeded random tracks: smooth line+arc chains and sharp-cornered polylines.
+
+Both generators grow a track piece by piece from ``start`` (default the origin heading +x),
+drawing every choice from the Generator handed in (same seed, same track), and reject a piece
+that would
+
+- leave ``bounds`` shrunk by ``corridor + margin`` (so walls put at the corridor edge stay
+  inside the bounds); checked exactly on each piece's bounding box;
+- come closer than ``self_clearance`` [m] (default ``4 * corridor``) to an earlier, non-local
+  part of the track (so corridor walls of different parts do not cross). For chains, "non-local"
+  means more than ``pi / 2 * self_clearance`` back along the track, checked on samples with a
+  safety margin of one sample spacing; for polylines, any segment but the previous one, checked
+  exactly.
+
+After many rejections in a row the last pieces are removed (backtracking, deeper the longer it
+stays stuck); after ``max_tries`` draws (default: 200 per minimum piece length that fits in
+``length``) it gives up with a ``ValueError``. The last piece is cut so the track has exactly
+``length`` [m].
+
+``random_track``: lines and arcs, C1 (heading continuous), every arc radius at least
+``min_turn_radius``, so ``|curvature| <= 1 / min_turn_radius`` everywhere.
+``random_polyline_track``: straight legs with sharp turns of ``turn_deg`` degrees (for
+stop-turn-go).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from mobrob_gym.config import check_finite, check_nonneg, check_positive
+from mobrob_gym.paths.builders import polyline_path
+from mobrob_gym.paths.path import Path, Segment
+from mobrob_gym.paths.segments import ArcSegment, LineSegment
+
+__all__ = ["random_polyline_track", "random_track"]
+
+_BACKTRACK_AFTER = 25  # rejections in a row before the last piece is removed
+
+
+def _check_rng(rng: Any) -> np.random.Generator:
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(
+            f"rng must be a numpy Generator (np.random.default_rng(seed)), got {type(rng).__name__}"
+        )
+    return rng
+
+
+def _range(name: str, value: Sequence[float], unit: str, low: float = 0.0) -> tuple[float, float]:
+    if len(value) != 2:
+        raise ValueError(f"{name} must be a (min, max) pair [{unit}], got {value!r}")
+    a = check_finite(f"{name}[0]", value[0], unit)
+    b = check_finite(f"{name}[1]", value[1], unit)
+    if not low <= a <= b:
+        raise ValueError(f"{name} must satisfy {low} <= min <= max [{unit}], got {value!r}")
+    return a, b
+
+
+def _box(
+    bounds: Sequence[float], inset: float, start: Sequence[float]
+) -> tuple[tuple[float, float, float, float], tuple[float, ...]]:
+    if len(bounds) != 4:
+        raise ValueError(f"bounds must be (xmin, ymin, xmax, ymax) [m], got {bounds!r}")
+    x0, y0, x1, y1 = (check_finite(f"bounds[{i}]", v, "m") for i, v in enumerate(bounds))
+    box = (x0 + inset, y0 + inset, x1 - inset, y1 - inset)
+    if not (box[0] < box[2] and box[1] < box[3]):
+        raise ValueError(
+            f"bounds {tuple(bounds)} leave no room for a track with corridor + "
+            f"margin {inset} [m]; enlarge the bounds or narrow the corridor"
+        )
+    if len(start) != 3:
+        raise ValueError(f"start must be (x, y, heading) [m, m, rad], got {start!r}")
+    st = tuple(check_finite(f"start[{i}]", v, "m" if i < 2 else "rad") for i, v in enumerate(start))
+    if not (box[0] <= st[0] <= box[2] and box[1] <= st[1] <= box[3]):
+        raise ValueError(
+            f"start {st[:2]} must lie inside bounds {tuple(bounds)} shrunk by "
+            f"corridor + margin = {inset} m"
+        )
+    return box, st
+
+
+def _inside(seg: Segment, box: tuple[float, float, float, float]) -> bool:
+    x0, y0, x1, y1 = seg.bbox()
+    return x0 >= box[0] and y0 >= box[1] and x1 <= box[2] and y1 <= box[3]
+
+
+def _give_up(what: str, length: float, bounds: Sequence[float]) -> ValueError:
+    return ValueError(
+        f"could not fit a {what} of length {length} m inside bounds "
+        f"{tuple(bounds)}; enlarge the bounds, shorten the track or lower "
+        f"self_clearance / corridor"
+    )
+
+
+def random_track(
+    rng: np.random.Generator,
+    *,
+    min_turn_radius: float = 1.0,
+    length: float = 20.0,
+    bounds: Sequence[float] = (-10.0, -10.0, 10.0, 10.0),
+    corridor: float = 0.5,
+    margin: float = 0.0,
+    self_clearance: float | None = None,
+    start: Sequence[float] = (0.0, 0.0, 0.0),
+    lead_in: float = 1.0,
+    line_length: Sequence[float] = (0.5, 3.0),
+    radius_factor: Sequence[float] = (1.0, 3.0),
+    turn_deg: Sequence[float] = (30.0, 150.0),
+    p_line: float = 0.35,
+    max_tries: int | None = None,
+) -> Path:
+    """A smooth open track of ``length`` [m]: a straight ``lead_in`` [m] from ``start``, then
+    random lines (``line_length`` [m]) and arcs (radius ``min_turn_radius * radius_factor``,
+    turning ``turn_deg`` degrees either way). ``|curvature| <= 1 / min_turn_radius``."""
+    rng = _check_rng(rng)
+    r_min = check_positive("min_turn_radius", min_turn_radius, "m")
+    length = check_positive("length", length, "m")
+    corridor = check_nonneg("corridor", corridor, "m")
+    inset = corridor + check_nonneg("margin", margin, "m")
+    box, (x, y, h) = _box(bounds, inset, start)
+    clear = (
+        4.0 * corridor
+        if self_clearance is None
+        else check_nonneg("self_clearance", self_clearance, "m")
+    )
+    lines = _range("line_length", line_length, "m")
+    factors = _range("radius_factor", radius_factor, "-", low=1.0)
+    turns = np.radians(_range("turn_deg", turn_deg, "deg"))
+    gap = 0.5 * math.pi * clear  # arc length within which nearness is just local shape
+    if max_tries is None:
+        max_tries = max(5000, math.ceil(200 * length / max(lines[0], r_min * turns[0])))
+    spacing = min(0.1, max(clear / 5.0, 0.02))
+
+    segs: list[Segment] = []
+    states: list[tuple[float, float, float, float, int]] = []
+    samples = [np.empty((0, 2))]
+    sample_s = [np.empty(0)]
+    total, fails, tries, backtracks, best_total = 0.0, 0, 0, 0, 0.0
+    centre = (0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]))
+    half = (0.5 * (box[2] - box[0]), 0.5 * (box[3] - box[1]))
+
+    def far_enough(seg: Segment, s_start: float) -> bool:
+        if clear <= 0.0:
+            return True
+        m = max(1, math.ceil(seg.length / spacing))
+        u = seg.length * np.arange(1, m + 1) / m
+        pts, s_new = seg.point_at(u), s_start + u
+        old, s_old = np.concatenate(samples), np.concatenate(sample_s)
+        keep = s_old < s_new[-1] - gap
+        if not keep.any():
+            return True
+        old, s_old = old[keep], s_old[keep]
+        d = np.hypot(pts[:, None, 0] - old[None, :, 0], pts[:, None, 1] - old[None, :, 1])
+        d[s_new[:, None] - s_old[None, :] < gap] = np.inf
+        return bool(d.min() >= clear + spacing)
+
+    while total < length - 1e-9:
+        tries += 1
+        if tries > max_tries:
+            raise _give_up("smooth track", length, bounds)
+        remaining = length - total
+        if not segs:
+            seg: Segment = LineSegment(
+                (x, y),
+                (
+                    x + min(lead_in, remaining) * math.cos(h),
+                    y + min(lead_in, remaining) * math.sin(h),
+                ),
+            )
+        elif segs[-1].kind == "arc" and rng.random() < p_line:
+            ell = min(rng.uniform(*lines), remaining)
+            seg = LineSegment((x, y), (x + ell * math.cos(h), y + ell * math.sin(h)))
+        else:
+            radius = r_min * rng.uniform(*factors)
+            # Near the edge of the box prefer turning towards its centre.
+            to_c = math.atan2(centre[1] - y, centre[0] - x) - h
+            p_left = 0.5
+            if max(abs(x - centre[0]) / half[0], abs(y - centre[1]) / half[1]) > 0.6:
+                p_left = 0.8 if math.sin(to_c) > 0 else 0.2
+            turn = rng.uniform(*turns) * (1.0 if rng.random() < p_left else -1.0)
+            turn = math.copysign(min(abs(turn), remaining / radius), turn)
+            seg = ArcSegment.from_start((x, y), h, radius, turn)
+        if _inside(seg, box) and far_enough(seg, total):
+            states.append((x, y, h, total, len(samples)))
+            segs.append(seg)
+            x, y = (float(v) for v in seg.end)
+            h = seg.end_heading
+            m = max(1, math.ceil(seg.length / spacing))
+            u = seg.length * np.arange(1, m + 1) / m
+            samples.append(seg.point_at(u))
+            sample_s.append(total + u)
+            total += seg.length
+            fails = 0
+            if total > best_total:
+                best_total, backtracks = total, 0
+            continue
+        if not segs:
+            raise ValueError(
+                f"the lead-in line from start {tuple(start)} leaves the bounds "
+                f"{tuple(bounds)} (corridor + margin {inset} m); move the start"
+            )
+        fails += 1
+        if fails >= _BACKTRACK_AFTER and len(segs) > 1:
+            # Unwind further the longer we stay stuck below the best length reached.
+            backtracks += 1
+            for _ in range(min(len(segs) - 1, 1 + backtracks // 4)):
+                segs.pop()
+                x, y, h, total, n_samples = states.pop()
+            del samples[n_samples:], sample_s[n_samples:]
+            fails = 0
+    return Path(segs, corridor=corridor, name="random")
+
+
+def _segment_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Distances [m] between segment ``a``-``b`` (2,) and segments ``p``-``q`` (K, 2)."""
+
+    def point_seg(x: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+        d = s1 - s0
+        t = np.clip(np.sum((x - s0) * d, axis=-1) / np.sum(d * d, axis=-1), 0.0, 1.0)
+        return np.hypot(*(s0 + t[..., None] * d - x).T)
+
+    dist = np.minimum.reduce(
+        [point_seg(p, a, b), point_seg(q, a, b), point_seg(a[None], p, q), point_seg(b[None], p, q)]
+    )
+
+    def cross(o: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return (u[..., 0] - o[..., 0]) * (v[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (
+            v[..., 0] - o[..., 0]
+        )
+
+    hit = (np.sign(cross(a, b, p)) * np.sign(cross(a, b, q)) < 0) & (
+        np.sign(cross(p, q, a[None])) * np.sign(cross(p, q, b[None])) < 0
+    )
+    return np.where(hit, 0.0, dist)
+
+
+def random_polyline_track(
+    rng: np.random.Generator,
+    *,
+    length: float = 20.0,
+    bounds: Sequence[float] = (-10.0, -10.0, 10.0, 10.0),
+    corridor: float = 0.5,
+    margin: float = 0.0,
+    self_clearance: float | None = None,
+    start: Sequence[float] = (0.0, 0.0, 0.0),
+    segment_length: Sequence[float] = (1.5, 4.0),
+    turn_deg: Sequence[float] = (30.0, 120.0),
+    max_tries: int | None = None,
+) -> Path:
+    """An open polyline of ``length`` [m] from ``start``: legs of ``segment_length`` [m]
+    joined by sharp turns of ``turn_deg`` degrees either way (the first leg along the start
+    heading; the last leg is lengthened rather than left shorter than the minimum)."""
+    rng = _check_rng(rng)
+    length = check_positive("length", length, "m")
+    corridor = check_nonneg("corridor", corridor, "m")
+    inset = corridor + check_nonneg("margin", margin, "m")
+    box, (x, y, h) = _box(bounds, inset, start)
+    clear = (
+        4.0 * corridor
+        if self_clearance is None
+        else check_nonneg("self_clearance", self_clearance, "m")
+    )
+    legs = _range("segment_length", segment_length, "m")
+    if legs[0] <= 0.0:
+        raise ValueError(f"segment_length must be > 0 [m], got {segment_length!r}")
+    turns = np.radians(_range("turn_deg", turn_deg, "deg"))
+    if max_tries is None:
+        max_tries = max(5000, math.ceil(200 * length / legs[0]))
+    pts = [np.array([x, y])]
+    headings = [h]
+    leg_lengths: list[float] = []
+    total, fails, tries, backtracks, best_total = 0.0, 0, 0, 0, 0.0
+    while total < length - 1e-9:
+        tries += 1
+        if tries > max_tries:
+            raise _give_up("polyline track", length, bounds)
+        remaining = length - total
+        ell = rng.uniform(*legs)
+        if remaining - ell < legs[0]:
+            ell = remaining
+        head = headings[-1]
+        if len(pts) > 1:
+            head += rng.uniform(*turns) * (1.0 if rng.random() < 0.5 else -1.0)
+        a = pts[-1]
+        b = a + ell * np.array([math.cos(head), math.sin(head)])
+        ok = box[0] <= b[0] <= box[2] and box[1] <= b[1] <= box[3]
+        if ok and clear > 0.0 and len(pts) > 2:
+            old = np.array(pts[:-1])  # legs 0 .. k-2 (not the previous one)
+            ok = bool(_segment_distance(a, b, old[:-1], old[1:]).min() >= clear)
+        if ok:
+            pts.append(b)
+            headings.append(head)
+            leg_lengths.append(ell)
+            total += ell
+            fails = 0
+            if total > best_total:
+                best_total, backtracks = total, 0
+            continue
+        fails += 1
+        if len(pts) == 1 and fails >= _BACKTRACK_AFTER:
+            raise ValueError(
+                f"the first leg from start {tuple(start)} cannot stay inside "
+                f"bounds {tuple(bounds)} (corridor + margin {inset} m)"
+            )
+        if fails >= _BACKTRACK_AFTER and len(pts) > 2:
+            backtracks += 1
+            for _ in range(min(len(pts) - 2, 1 + backtracks // 4)):
+                pts.pop()
+                headings.pop()
+                total -= leg_lengths.pop()
+            fails = 0
+    return polyline_path(np.array(pts), corridor=corridor, name="random_polyline")

@@ -1,0 +1,224 @@
+"""Path API: arc-length wrapping/clipping, frames, vertices, sampling, signed offsets, hints."""
+
+from __future__ import annotations
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+from mobrob_gym.paths import (
+    ArcSegment,
+    LineSegment,
+    Path,
+    make_track,
+    polyline_path,
+    spline_path,
+)
+
+
+def test_square_lengths_wrapping_and_vertices() -> None:
+    sq = polyline_path([(0, 0), (4, 0), (4, 4), (0, 4)], closed=True)
+    assert sq.length == pytest.approx(16.0, abs=1e-9)
+    assert np.allclose(
+        sq.point_at([0.0, 2.0, 4.0, 6.0, 16.0, 17.0, -1.0]),
+        [[0, 0], [2, 0], [4, 0], [4, 2], [0, 0], [1, 0], [0, 1]],
+    )
+    # At a corner s belongs to the outgoing segment.
+    assert sq.heading_at(4.0) == pytest.approx(math.pi / 2)
+    assert sq.segment_index_at(4.0) == 1
+    assert np.array_equal(sq.segment_index_at(np.array([0.0, 3.9, 8.0, 15.9])), [0, 0, 2, 3])
+    assert np.allclose(sq.vertices, [[0, 0], [4, 0], [4, 4], [0, 4]])
+    assert np.allclose(sq.vertex_s, [0, 4, 8, 12])
+    assert sq.next_vertex_index(0.0) == 1
+    assert sq.next_vertex_index(3.999) == 1
+    assert sq.next_vertex_index(4.0) == 2  # strictly ahead
+    assert sq.next_vertex_index(12.5) == 0  # wraps to the start
+    assert sq.next_vertex_index(16.5) == 1
+    assert np.array_equal(sq.next_vertex_index(np.array([1.0, 9.0])), [1, 3])
+
+
+def test_open_path_clips_and_end_vertex() -> None:
+    p = polyline_path([(0, 0), (3, 0), (3, 2)])
+    assert np.allclose(p.point_at([-1.0, 6.0]), [[0, 0], [3, 2]])
+    assert p.heading_at(10.0) == pytest.approx(math.pi / 2)
+    assert np.allclose(p.vertices, [[0, 0], [3, 0], [3, 2]])
+    assert p.next_vertex_index(4.0) == 2
+    assert p.next_vertex_index(5.0) == 2  # stays at the end vertex
+    assert p.segment_index_at(5.0) == 1
+
+
+def test_scalar_and_array_evaluation_agree() -> None:
+    for name in ("figure_eight", "slalom", "zigzag"):
+        p = make_track(name)
+        s = np.linspace(-3.0, p.length + 3.0, 97)
+        pts, heads = p.point_at(s), p.heading_at(s)
+        for si, q, h in zip(s, pts, heads, strict=True):
+            assert np.allclose(p.point_at(float(si)), q, atol=1e-12)
+            assert abs(math.remainder(p.heading_at(float(si)) - h, 2 * math.pi)) < 1e-12
+        assert np.all((heads >= -math.pi) & (heads < math.pi))
+        assert p.point_at(s.reshape(-1, 1)).shape == (97, 1, 2)
+        assert np.allclose(p.pose_at(s)[:, :2], pts) and np.allclose(p.pose_at(s)[:, 2], heads)
+
+
+def test_curvature_matches_heading_change() -> None:
+    for name in ("circle", "s_curve", "slalom", "hairpin"):
+        p = make_track(name)
+        s = np.linspace(0.0, p.length, 20_001)
+        dh = np.diff(np.unwrap(p.heading_at(s))) / np.diff(s)
+        mid = p.curvature_at(0.5 * (s[1:] + s[:-1]))
+        inside = np.abs(np.diff(p.curvature_at(s))) < 1e-9  # away from curvature jumps
+        assert np.allclose(dh[inside], mid[inside], atol=5e-3)
+
+
+def test_sample_spacing_and_corners() -> None:
+    for name in ("square", "circle", "slalom", "zigzag"):
+        p = make_track(name)
+        s, pts = p.sample(0.3)
+        assert s[0] == 0.0 and s[-1] == pytest.approx(p.length)
+        assert np.all(np.diff(s) <= 0.3 + 1e-12) and np.all(np.diff(s) > 0)
+        assert np.allclose(
+            pts,
+            p.point_at(np.minimum(s, np.nextafter(p.length, 0)))
+            if not p.closed
+            else np.r_[p.point_at(s[:-1]), pts[:1]],
+            atol=1e-9,
+        )
+        if p.closed:
+            assert np.allclose(pts[-1], pts[0], atol=1e-9)
+        for v in p.vertex_s:  # every vertex is a sample
+            assert np.min(np.abs(s - v)) < 1e-9
+
+
+def test_signed_offset_is_positive_on_the_left() -> None:
+    line = polyline_path([(0, 0), (10, 0)])
+    s, off, h = line.project(np.array([3.0, 0.5]))
+    assert (s, off, h) == pytest.approx((3.0, 0.5, 0.0))
+    assert line.project(np.array([3.0, -0.5]))[1] == pytest.approx(-0.5)
+    # Counter-clockwise circle: the inside is on the left.
+    circle = make_track("circle")  # centre (0, 2), radius 2
+    assert circle.project(np.array([0.0, 0.3]))[1] == pytest.approx(0.3)
+    assert circle.project(np.array([0.0, -0.3]))[1] == pytest.approx(-0.3)
+    # Beyond the open end: distance to the end point, side from the end tangent.
+    s, off, _ = line.project(np.array([13.0, 4.0]))
+    assert (s, off) == pytest.approx((10.0, 5.0))
+
+
+def test_offset_sign_outside_sharp_corners() -> None:
+    """Points in the exterior wedge of a corner project onto the vertex; the side is judged
+    against the tangents' bisector: outside a left turn is the right (< 0)."""
+    for turn_deg in (30.0, 90.0, 150.0, 175.0):
+        a = math.radians(turn_deg)
+        p = polyline_path([(0, 0), (2, 0), (2 + 2 * math.cos(a), 2 * math.sin(a))])
+        # Directions inside the exterior wedge of the left turn at (2, 0).
+        for frac in (0.05, 0.5, 0.95):
+            ang = -math.pi / 2 + frac * a
+            q = np.array([2 + 0.3 * math.cos(ang), 0.3 * math.sin(ang)])
+            s, off, _ = p.project(q)
+            assert s == pytest.approx(2.0) and off == pytest.approx(-0.3)
+            assert p.project(q, s_hint=2.0)[1] == pytest.approx(-0.3)
+        mirrored = polyline_path([(0, 0), (2, 0), (2 + 2 * math.cos(a), -2 * math.sin(a))])
+        q = np.array(
+            [2 + 0.3 * math.cos(math.pi / 2 - 0.5 * a), 0.3 * math.sin(math.pi / 2 - 0.5 * a)]
+        )
+        assert mirrored.project(q)[1] == pytest.approx(0.3)
+
+
+def test_hint_picks_the_branch_at_the_figure_eight_crossing() -> None:
+    p = make_track("figure_eight")
+    crossings = [
+        s for s in np.linspace(1.0, p.length - 1.0, 4001) if np.linalg.norm(p.point_at(s)) < 1e-2
+    ]
+    s_a, s_b = 0.0, max(crossings)  # the path passes the origin twice
+    assert abs(s_b - p.length / 2) < 0.01
+    q = np.array([0.01, 0.02])
+    for hint in (s_a, s_b):
+        s, _off, h = p.project(q, s_hint=hint)
+        gap = abs(math.remainder(s - hint, p.length))
+        assert gap < 0.05
+        assert abs(math.remainder(h - p.heading_at(hint), 2 * math.pi)) < 1e-6
+    # The two branches cross at an angle, so the headings differ.
+    assert abs(math.remainder(p.heading_at(s_a) - p.heading_at(s_b), 2 * math.pi)) > 0.5
+
+
+def test_window_restricts_the_search() -> None:
+    # A hairpin: legs 2 m apart. A point near the return leg, hinted on the outgoing leg
+    # with a small window, must stay on the outgoing leg.
+    p = make_track("hairpin")
+    q = np.array([2.0, 1.9])
+    s_free = p.project(q)[0]
+    assert s_free > 4.0 + math.pi
+    s_win, off, _ = p.project(q, s_hint=2.0, window=1.0)
+    assert s_win == pytest.approx(2.0) and off == pytest.approx(1.9)
+    s_arr, off_arr, _ = p.project(q[None, :], s_hint=np.array([2.0]), window=1.0)
+    assert s_arr[0] == pytest.approx(2.0) and off_arr[0] == pytest.approx(1.9)
+
+
+def test_window_wraps_on_closed_paths() -> None:
+    sq = make_track("square")
+    q = np.array([0.3, -0.2])  # just after the start
+    for hint in (15.5, 0.5, -0.5, 16.2):
+        s, off, _ = sq.project(q, s_hint=hint)
+        assert s == pytest.approx(0.3) and off == pytest.approx(-0.2)
+    s, off, _ = sq.project(np.array([-0.2, 0.4]), s_hint=0.2)  # just before the end
+    assert s == pytest.approx(15.6) and off == pytest.approx(-0.2)
+
+
+def test_many_points_with_hints_match_single_calls() -> None:
+    rng = np.random.default_rng(5)
+    for name in ("circle", "slalom", "zigzag", "figure_eight"):
+        p = make_track(name)
+        s_true = rng.uniform(0, p.length, 200)
+        pts = p.point_at(s_true) + rng.normal(0, 0.2, (200, 2))
+        hints = s_true + rng.uniform(-0.3, 0.3, 200)
+        s, off, h = p.project(pts, s_hint=hints)
+        for i in range(200):
+            one = p.project(pts[i], s_hint=float(hints[i]))
+            assert abs(abs(one[1]) - abs(off[i])) < 1e-6
+            assert one[1] * off[i] >= 0 or abs(off[i]) < 1e-9
+        assert s.shape == off.shape == h.shape == (200,)
+
+
+def test_project_accepts_tuples_and_rejects_bad_points() -> None:
+    p = make_track("line")
+    assert p.project((1.0, 1.0), s_hint=0.0) == pytest.approx((1.0, 1.0, 0.0))
+    assert p.project([1.0, 1.0]) == pytest.approx((1.0, 1.0, 0.0))
+    with pytest.raises(ValueError, match="shape"):
+        p.project(np.zeros(3))
+    with pytest.raises(ValueError, match="not finite"):
+        p.project(np.array([[0.0, 0.0], [np.nan, 1.0]]))
+    with pytest.raises(ValueError, match="not finite"):
+        p.project(np.array([np.inf, 1.0]), s_hint=1.0)
+
+
+def test_path_validation() -> None:
+    a = LineSegment((0, 0), (1, 0))
+    b = LineSegment((1.1, 0), (2, 0))
+    with pytest.raises(ValueError, match="segment 0 ends"):
+        Path([a, b])
+    with pytest.raises(ValueError, match="closing the loop"):
+        Path([a], closed=True)
+    with pytest.raises(ValueError, match="corridor must be >= 0"):
+        Path([a], corridor=-0.1)
+    with pytest.raises(ValueError, match="at least one segment"):
+        Path([])
+    full = ArcSegment((0, 1), 1.0, -math.pi / 2, 2 * math.pi)
+    ring = Path([full], closed=True)
+    assert ring.length == pytest.approx(2 * math.pi)
+
+
+def test_pickle_round_trip() -> None:
+    for name in ("slalom", "figure_eight"):
+        p = make_track(name)
+        p2 = pickle.loads(pickle.dumps(p))
+        s = np.linspace(0, p.length, 50)
+        assert np.array_equal(p.point_at(s), p2.point_at(s))
+        assert p2.to_spec() == p.to_spec()
+
+
+def test_spline_path_vertices_are_waypoints() -> None:
+    wp = [(0, 0), (2, 0.5), (4, -0.5), (6, 0)]
+    p = spline_path(wp)
+    assert np.allclose(p.vertices, wp, atol=1e-9)
+    assert np.allclose(p.point_at(p.vertex_s), wp, atol=1e-9)
