@@ -37,7 +37,9 @@ class PathFollowEnv(gym.Env):
     ``Box(-1, 1, (2,), float32)``: ``[speed, turn]``. ``speed * max_speed`` is the forward speed
     setpoint [m/s] (negative: reverse). ``turn`` is the yaw-rate setpoint ``turn * max_turn``
     [rad/s] for differential drive and the steering-angle setpoint ``turn * max_turn`` [rad]
-    for the steered vehicles (positive: left). Values outside [-1, 1] are clipped; NaN or inf
+    for the steered vehicles (positive: the steered wheel turned
+    counter-clockwise, which turns the robot left, except the rear-steered tricycle, which it
+    turns right). Values outside [-1, 1] are clipped; NaN or inf
     raises ``ValueError``.
 
     ## Observation Space
