@@ -27,7 +27,7 @@ from typing import Any
 import yaml
 
 from mobrob_gym.config import closest_key_hint
-from mobrob_gym.world.maps import Map
+from mobrob_gym.world.map_model import Map
 
 __all__ = ["load_map", "map_from_dict", "map_to_dict", "save_map"]
 

@@ -284,3 +284,36 @@ def test_generators_are_seeded():
         a = make_map(kind, path, np.random.default_rng(9))
         b = make_map(kind, path, np.random.default_rng(9))
         assert np.array_equal(a.walls, b.walls) and np.array_equal(a.landmarks, b.landmarks)
+
+
+def test_maps_module_re_exports_the_split_modules():
+    from mobrob_gym.world import map_generators, map_geometry, map_model, maps
+
+    for name in maps.__all__:
+        assert hasattr(maps, name), name
+    assert maps.Map is map_model.Map
+    assert maps.make_map is map_generators.make_map and maps.MAP_KINDS is map_generators.MAP_KINDS
+    assert maps.point_segment_distance is map_geometry.point_segment_distance
+    assert maps.centre_line is map_geometry.centre_line
+
+
+def test_ring_helpers():
+    from mobrob_gym.world.map_geometry import (
+        inside_even_odd,
+        rect,
+        ring_area,
+        ring_edges,
+        simplify_ring,
+        square,
+    )
+
+    sq = square(1.0, 1.0, 0.5)
+    assert np.array_equal(sq, rect(0.5, 0.5, 1.5, 1.5))
+    assert ring_area(sq) == pytest.approx(1.0) and ring_area(sq[::-1]) == pytest.approx(-1.0)
+    edges = ring_edges([rect(-2, -2, 2, 2), sq])
+    assert edges.shape == (8, 4) and np.array_equal(edges[3], [-2, 2, -2, -2])
+    inside = inside_even_odd(np.array([[0.0, 0.0], [1.0, 1.0], [3.0, 0.0]]), edges)
+    assert inside.tolist() == [True, False, False]  # the square is a hole in the big ring
+    dense = np.column_stack((np.linspace(0, 1, 11), np.zeros(11)))
+    ring = np.vstack((dense, [[1.0, 1.0], [0.0, 1.0]]))
+    assert simplify_ring(ring, 1e-6).shape == (4, 2)  # collinear points dropped

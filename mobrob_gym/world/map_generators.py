@@ -1,0 +1,419 @@
+"""Map generators around a path: corridor, rooms, open ground, a symmetric room; :func:`make_map`.
+
+A generator takes a path (anything with ``sample(ds) -> (s, points (M, 2))``, ``closed`` and
+``corridor``, such as :class:`mobrob_gym.paths.Path`, or a centre line ``(M, 2)`` array with
+``closed=``) and returns a :class:`mobrob_gym.world.map_model.Map` with ``n_landmarks`` beacons
+along or near the path. Every random draw comes from the ``rng`` handed in; :data:`MAP_KINDS`
+maps a kind name to its generator.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from mobrob_gym.config import check_in_range, check_nonneg, check_positive, closest_key_hint
+from mobrob_gym.world.map_geometry import (
+    bounds_around,
+    box_distance,
+    centre_line,
+    offset_rings,
+    point_segment_distance,
+    rect,
+    ring_edges,
+    sample_segments,
+    segments_of,
+    square,
+)
+from mobrob_gym.world.map_model import Map
+
+__all__ = ["MAP_KINDS", "corridor_map", "make_map", "open_map", "rooms_map", "symmetric_map"]
+
+
+# --------------------------------------------------------------------------------------------
+# corridor
+
+
+def corridor_map(
+    path: Any,
+    wall_distance: float = 1.0,
+    rng: np.random.Generator | None = None,
+    *,
+    n_landmarks: int = 8,
+    ds: float | None = None,
+    tol: float = 0.01,
+    margin: float = 1.0,
+    closed: bool | None = None,
+    name: str = "corridor",
+) -> Map:
+    """Walls along both sides of the path at ``wall_distance`` [m]: a corridor.
+
+    The walls are the boundary of the set of points closer than ``wall_distance`` to the
+    (densely sampled, every ``ds`` [m]) centre line: offset polylines with round joins on the
+    outside of corners, clipped where the inside of a tight curve or a crossing comes closer
+    than ``wall_distance`` to another part of the path (so they never self-intersect or cross
+    the centre line), then simplified within ``tol`` [m]. A closed path gives closed loops (two,
+    or more where the path crosses itself); an open one a single loop with half-circle end
+    caps. Every wall point is within ``tol`` of ``wall_distance`` from the centre line (chords
+    cut the outside of curves and bulge past the inside by at most ``tol``). The navigable
+    region is the inside of that boundary. Landmarks: alternate sides, 30-90 % of the way to
+    the wall (evenly spaced along the path if ``rng`` is None).
+    """
+    d = check_positive("wall_distance", wall_distance, "m")
+    check_positive("tol", tol, "m")
+    if tol >= d / 4:
+        raise ValueError(f"tol must be < wall_distance / 4 [m], got {tol} (wall_distance {d})")
+    ds = min(0.05, d / 5) if ds is None else check_positive("ds", ds, "m")
+    pts, closed, _ = centre_line(path, ds, closed)
+    rings = offset_rings(pts, closed, d, tol)
+    walls = ring_edges(rings)
+    bounds = bounds_around(np.vstack([*rings, pts]), check_nonneg("margin", margin, "m"))
+    landmarks = _landmarks_near(pts, closed, rng, n_landmarks, 0.3 * d, 0.9 * d)
+    return Map(walls, landmarks, bounds, name, tuple(rings))
+
+
+# --------------------------------------------------------------------------------------------
+# landmarks and obstacles
+
+
+def _landmarks_near(
+    pts: np.ndarray,
+    closed: bool,
+    rng: np.random.Generator | None,
+    n: int,
+    lo: float,
+    hi: float,
+) -> np.ndarray:
+    """``n`` points beside the centre line, lateral offset in ``[lo, hi]`` [m], sides alternating.
+
+    With an rng: uniform positions along the line and offsets; without: evenly spaced, offset
+    ``(lo + hi) / 2``.
+    """
+    n = int(n)
+    if n < 0:
+        raise ValueError(f"n_landmarks must be >= 0, got {n}")
+    if n == 0:
+        return np.zeros((0, 2))
+    ends = np.vstack((pts, pts[:1])) if closed else pts
+    seg = np.diff(ends, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+    if rng is None:
+        s = (np.arange(n) + 0.5) / n * cum[-1]
+        off = np.full(n, (lo + hi) / 2)
+    else:
+        s = np.sort(rng.uniform(0.0, cum[-1], n))
+        off = rng.uniform(lo, hi, n)
+    side = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    k = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, seg.shape[0] - 1)
+    t = seg[k] / seg_len[k, None]
+    base = ends[k] + t * (s - cum[k])[:, None]
+    normal = np.column_stack((-t[:, 1], t[:, 0]))
+    return base + (side * off)[:, None] * normal
+
+
+def _place_squares(
+    rng: np.random.Generator,
+    n: int,
+    half: float | tuple[float, float],
+    box: tuple[float, float, float, float],
+    keep_clear: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    gap: float,
+    tries: int = 64,
+) -> list[np.ndarray]:
+    """Up to ``n`` axis-aligned squares (rings) with centres in ``box``, by rejection.
+
+    ``half`` is the half side [m] or a (lo, hi) range to draw it from; ``keep_clear(centres
+    (K, 2), halves (K,)) -> bool (K,)`` says which candidates are acceptable; squares stay more
+    than ``gap`` [m] apart. Fewer than ``n`` if the box runs out of room within ``tries``.
+    """
+    placed = np.zeros((0, 3))
+    if n <= 0 or box[0] >= box[2] or box[1] >= box[3]:
+        return []
+    for _ in range(tries):
+        if placed.shape[0] >= n:
+            break
+        k = 4 * (n - placed.shape[0])
+        c = np.column_stack((rng.uniform(box[0], box[2], k), rng.uniform(box[1], box[3], k)))
+        h = np.full(k, float(half)) if np.isscalar(half) else rng.uniform(half[0], half[1], k)
+        for i in np.flatnonzero(keep_clear(c, h)):
+            gaps = np.abs(placed[:, :2] - c[i]).max(axis=1) - placed[:, 2] - h[i]
+            if placed.shape[0] < n and np.all(gaps > gap):
+                placed = np.vstack((placed, (c[i, 0], c[i, 1], h[i])))
+    return [square(cx, cy, hh) for cx, cy, hh in placed]
+
+
+def _require_rng(rng: Any, who: str) -> np.random.Generator:
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(
+            f"{who} draws its layout at random: pass rng=np.random.default_rng(seed), got {rng!r}"
+        )
+    return rng
+
+
+# --------------------------------------------------------------------------------------------
+# rooms, open, symmetric
+
+
+def _wall_runs(
+    line: np.ndarray, path_segs: np.ndarray, clear: float, h: float, min_len: float = 0.3
+) -> list[np.ndarray]:
+    """Pieces ``[x1, y1, x2, y2]`` of ``line`` farther than ``clear`` [m] from the path
+    (pieces shorter than about ``min_len`` [m] are dropped)."""
+    a, b = line[:2], line[2:]
+    n = max(2, math.ceil(math.hypot(*(b - a)) / h) + 1)
+    pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+    ok = point_segment_distance(pts, path_segs) > clear
+    flags = np.diff(np.concatenate(([0], ok.astype(np.int8), [0])))
+    return [
+        np.concatenate((pts[i], pts[j - 1]))
+        for i, j in zip(np.flatnonzero(flags == 1), np.flatnonzero(flags == -1), strict=True)
+        if (j - 1 - i) * h >= min_len
+    ]
+
+
+def _cuts(lo: float, hi: float, size: tuple[float, float], rng: np.random.Generator) -> list[float]:
+    """Room wall positions strictly between ``lo`` and ``hi``, gaps drawn from ``size``."""
+    cuts, x = [], lo
+    while True:
+        x += rng.uniform(size[0], size[1])
+        if x > hi - 0.5 * size[0]:
+            return cuts
+        cuts.append(float(x))
+
+
+def rooms_map(
+    path: Any,
+    rng: np.random.Generator | None = None,
+    *,
+    wall_distance: float = 1.0,
+    room_size: tuple[float, float] = (3.0, 5.0),
+    merge_prob: float = 0.2,
+    n_clutter: int = 6,
+    clutter_size: tuple[float, float] = (0.3, 0.7),
+    margin: float = 1.0,
+    n_landmarks: int = 8,
+    ds: float = 0.05,
+    closed: bool | None = None,
+    name: str = "rooms",
+) -> Map:
+    """An indoor floor plan the path runs through.
+
+    The plan is the path's bounding box grown by ``wall_distance + margin`` [m], cut into a
+    grid of rectangular rooms with sides drawn from ``room_size`` [m]; each wall between two
+    rooms is left out with probability ``merge_prob`` (open-plan rooms). Wherever the path comes
+    within ``wall_distance`` of a room wall a doorway is cut (the wall is removed over the
+    stretch closer than ``wall_distance`` plus 2 cm), so the path's centre line stays more than
+    ``wall_distance`` from every wall. Up to ``n_clutter`` square boxes (furniture, side from
+    ``clutter_size`` [m]) stand in the rooms, also more than ``wall_distance`` from the path and
+    at least 0.3 m from other walls. The navigable region is the plan minus the boxes.
+    """
+    rng = _require_rng(rng, "rooms_map")
+    c = check_positive("wall_distance", wall_distance, "m")
+    check_in_range("merge_prob", merge_prob, 0.0, 1.0)
+    if not 0 < room_size[0] <= room_size[1]:
+        raise ValueError(f"room_size must be (lo, hi) with 0 < lo <= hi [m], got {room_size}")
+    if not 0 < clutter_size[0] <= clutter_size[1]:
+        raise ValueError(f"clutter_size must be (lo, hi), 0 < lo <= hi [m], got {clutter_size}")
+    pts, closed, _ = centre_line(path, ds, closed)
+    path_segs = segments_of(pts, closed)
+    xmin, ymin, xmax, ymax = bounds_around(pts, c + check_nonneg("margin", margin, "m"))
+    xs, ys = _cuts(xmin, xmax, room_size, rng), _cuts(ymin, ymax, room_size, rng)
+    gx, gy = [xmin, *xs, xmax], [ymin, *ys, ymax]
+    pieces = [np.array((x, gy[j], x, gy[j + 1])) for x in xs for j in range(len(gy) - 1)]
+    pieces += [np.array((gx[i], y, gx[i + 1], y)) for y in ys for i in range(len(gx) - 1)]
+    pieces = [p for p, u in zip(pieces, rng.random(len(pieces)), strict=True) if u >= merge_prob]
+    h = min(0.02, c / 10)
+    walls = [w for p in pieces for w in _wall_runs(p, path_segs, c + 0.02, h)]
+    walls += list(ring_edges([rect(xmin, ymin, xmax, ymax)]))
+    walls_arr = np.array(walls)
+    wall_pts = sample_segments(walls_arr)
+    lo, hi = clutter_size[0] / 2, clutter_size[1] / 2
+
+    def clear(centres: np.ndarray, halves: np.ndarray) -> np.ndarray:
+        return (box_distance(centres, halves, pts) > c + ds) & (
+            box_distance(centres, halves, wall_pts) > 0.3
+        )
+
+    box = (xmin + lo, ymin + lo, xmax - lo, ymax - lo)
+    boxes = _place_squares(rng, int(n_clutter), (lo, hi), box, clear, gap=0.3)
+    rings = (rect(xmin, ymin, xmax, ymax), *boxes)
+    walls_arr = np.vstack((walls_arr, ring_edges(boxes))) if boxes else walls_arr
+    landmarks = _landmarks_near(pts, closed, rng, n_landmarks, 0.3 * c, 0.9 * c)
+    return Map(walls_arr, landmarks, (xmin, ymin, xmax, ymax), name, rings)
+
+
+def open_map(
+    path: Any,
+    rng: np.random.Generator | None = None,
+    *,
+    wall_distance: float = 1.0,
+    margin: float = 2.0,
+    n_pillars: int = 8,
+    pillar_size: float = 0.3,
+    n_landmarks: int = 8,
+    ds: float = 0.05,
+    closed: bool | None = None,
+    name: str = "open",
+) -> Map:
+    """Open ground: four boundary walls ``wall_distance + margin`` [m] around the path's box,
+    up to ``n_pillars`` square pillars (side ``pillar_size`` [m], small square wall loops) more
+    than ``wall_distance`` from the path, and beacons away from the path (lateral offset
+    between ``wall_distance`` and ``wall_distance + margin / 2``). Region: bounds minus pillars.
+    """
+    rng = _require_rng(rng, "open_map")
+    c = check_positive("wall_distance", wall_distance, "m")
+    half = check_positive("pillar_size", pillar_size, "m") / 2
+    pts, closed, _ = centre_line(path, ds, closed)
+    bounds = bounds_around(pts, c + check_nonneg("margin", margin, "m"))
+    xmin, ymin, xmax, ymax = bounds
+
+    def clear(centres: np.ndarray, halves: np.ndarray) -> np.ndarray:
+        return box_distance(centres, halves, pts) > c + ds
+
+    box = (xmin + half + 0.3, ymin + half + 0.3, xmax - half - 0.3, ymax - half - 0.3)
+    pillars = _place_squares(rng, int(n_pillars), half, box, clear, gap=0.5)
+    walls = (
+        np.vstack((ring_edges([rect(*bounds)]), ring_edges(pillars)))
+        if pillars
+        else ring_edges([rect(*bounds)])
+    )
+    region = (rect(*bounds), *pillars)
+    plain = Map(walls, np.zeros((0, 2)), bounds, name, region)
+    n_lm = int(n_landmarks)
+    lm = _landmarks_near(pts, closed, rng, 4 * n_lm, c, c + margin / 2)  # candidates
+    lm = lm[plain.is_free(lm, 0.05)][:n_lm]
+    return Map(walls, lm, bounds, name, region)
+
+
+def symmetric_map(
+    path: Any = None,
+    rng: np.random.Generator | None = None,
+    *,
+    wall_distance: float = 1.0,
+    size: tuple[float, float] | None = None,
+    margin: float = 1.0,
+    n_pillars: int = 2,
+    pillar_size: float = 0.4,
+    n_stubs: int = 2,
+    stub_length: float = 0.8,
+    n_landmarks: int = 4,
+    ds: float = 0.05,
+    closed: bool | None = None,
+    name: str = "symmetric",
+) -> Map:
+    """A rectangular room that equals its own 180 deg rotation (global localisation is ambiguous).
+
+    The room is centred on the path's bounding box (on the origin without a path), its size
+    ``size`` [m] or the box grown by ``wall_distance + margin`` [m]. Pillars (squares of side
+    ``pillar_size`` [m]), wall stubs (``stub_length`` [m] long, from the long walls inwards)
+    and landmarks come in pairs ``p`` and ``2 c - p`` about the centre ``c``; counts are
+    rounded up to even. Pillars and stubs stay more than ``wall_distance`` from the path.
+    """
+    rng = _require_rng(rng, "symmetric_map")
+    cdist = check_positive("wall_distance", wall_distance, "m")
+    half_p = check_positive("pillar_size", pillar_size, "m") / 2
+    check_positive("stub_length", stub_length, "m")
+    pts: np.ndarray | None = None
+    if path is not None:
+        pts, closed, _ = centre_line(path, ds, closed)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        centre = (lo + hi) / 2
+        half = (hi - lo) / 2 + cdist + check_nonneg("margin", margin, "m")
+    else:
+        centre, half = np.zeros(2), np.array((4.0, 3.0))
+    if size is not None:
+        half = np.array([check_positive(f"size[{i}]", v, "m") for i, v in enumerate(size)]) / 2
+    cx, cy = float(centre[0]), float(centre[1])
+    bounds = (cx - half[0], cy - half[1], cx + half[0], cy + half[1])
+
+    def flip(p: np.ndarray) -> np.ndarray:
+        return 2.0 * centre - p
+
+    both = np.zeros((0, 2)) if pts is None else np.vstack((pts, flip(pts)))  # path and mirror
+
+    def clear(centres: np.ndarray, halves: np.ndarray) -> np.ndarray:
+        return box_distance(centres, halves, both) > cdist + ds
+
+    # first pillars left of the centre line x = cx, so a pillar never meets a mirror image
+    box = (
+        bounds[0] + half_p + 0.5,
+        bounds[1] + half_p + 0.5,
+        cx - half_p - 0.3,
+        bounds[3] - half_p - 0.5,
+    )
+    firsts = _place_squares(rng, (int(n_pillars) + 1) // 2, half_p, box, clear, gap=0.5)
+    pillars = [r for ring in firsts for r in (ring, flip(ring))]
+    n_stub_pairs = (int(n_stubs) + 1) // 2
+    stubs: list[np.ndarray] = []
+    for u in rng.uniform(-0.8, 0.8, 8 * n_stub_pairs):
+        if len(stubs) >= 2 * n_stub_pairs:
+            break
+        if half[0] >= half[1]:  # from the bottom wall up (its mirror: from the top wall down)
+            x = cx + u * half[0]
+            stub = np.array((x, bounds[1], x, bounds[1] + stub_length))
+        else:  # from the left wall inwards
+            y = cy + u * half[1]
+            stub = np.array((bounds[0], y, bounds[0] + stub_length, y))
+        pair = np.vstack((stub, flip(stub.reshape(2, 2)).reshape(4)))
+        along = sample_segments(pair)
+        if both.shape[0] and point_segment_distance(both, pair).min() <= cdist:
+            continue
+        if pillars and point_segment_distance(along, ring_edges(pillars)).min() < 0.3:
+            continue
+        if stubs and point_segment_distance(along, np.array(stubs)).min() < 0.3:
+            continue
+        stubs.extend(pair)
+    walls = [ring_edges([rect(*bounds)])]
+    if pillars:
+        walls.append(ring_edges(pillars))
+    if stubs:
+        walls.append(np.array(stubs))
+    n_pairs = (int(n_landmarks) + 1) // 2
+    if pts is not None:
+        lm = _landmarks_near(pts, closed, rng, n_pairs, 0.3 * cdist, 0.9 * cdist)
+    else:
+        lm = np.column_stack(
+            (rng.uniform(bounds[0], bounds[2], n_pairs), rng.uniform(bounds[1], bounds[3], n_pairs))
+        )
+    lm = np.vstack((lm, flip(lm))) if n_pairs else np.zeros((0, 2))
+    out = Map(np.vstack(walls), lm, bounds, name, (rect(*bounds), *pillars))
+    if pts is not None and not out.is_free(pts, cdist).all():
+        raise ValueError(
+            f"the path leaves the symmetric room of size {tuple(2 * half)} [m] or comes within "
+            f"wall_distance {cdist} [m] of its walls: enlarge size or leave it None"
+        )
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# dispatcher
+
+MAP_KINDS: dict[str, Callable[..., Map]] = {
+    "corridor": corridor_map,
+    "rooms": rooms_map,
+    "open": open_map,
+    "symmetric": symmetric_map,
+}
+
+
+def make_map(kind: str, path: Any, rng: np.random.Generator | None = None, **params: Any) -> Map:
+    """Build a map of ``kind`` (``corridor``, ``rooms``, ``open``, ``symmetric``) around ``path``.
+
+    ``params`` go to the generator as keywords (e.g. ``wall_distance``, ``n_landmarks``); an
+    unknown kind or keyword raises ``ValueError`` naming it and the closest valid one.
+    """
+    if kind not in MAP_KINDS:
+        raise ValueError(f"unknown map kind {kind!r}" + closest_key_hint(str(kind), MAP_KINDS))
+    gen = MAP_KINDS[kind]
+    valid = [p for p in inspect.signature(gen).parameters if p not in ("path", "rng")]
+    for key in params:
+        if key not in valid:
+            raise ValueError(
+                f"unknown parameter {key!r} for a {kind!r} map" + closest_key_hint(key, valid)
+            )
+    return gen(path, rng=rng, **params)
