@@ -1,0 +1,13 @@
+"""PPO training, evaluation, comparison, report and the ``mobrob`` CLI.
+
+The only package that imports torch and stable-baselines3 (imported lazily by the modules that
+need them, so ``mobrob --help`` is instant):
+
+- :mod:`agents.ppo_config`: the zoo-format YAML (``configs/ppo/``) as a typed config;
+- :mod:`agents.train`: ``train(config, run_dir)`` / ``resume(run_dir)`` into ``runs/<name>/``;
+- :mod:`agents.suite`: benchmark suites (``configs/benchmark/``): cells and seeds;
+- :mod:`agents.policies`: ``load_agent("pid" | "runs/x/model.zip")``;
+- :mod:`agents.evaluate`: ``evaluate(agent, suite)`` -> per-episode records and metrics;
+- :mod:`agents.compare`, :mod:`agents.report`, :mod:`agents.video`: leaderboard, plots, GIFs;
+- :mod:`agents.cli`: ``mobrob train|eval|compare|bench|video``.
+"""

@@ -1,0 +1,275 @@
+"""Training callbacks: atomic checkpoints, held-out evaluation with the best model, an
+episode log (the learning curve), and a CSV logger format that appends when a run resumes.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import CSVOutputFormat
+
+from agents.fileio import atomic_save_model, atomic_save_pickle, atomic_write_json
+from agents.suite import BenchmarkSuite
+
+__all__ = [
+    "CHECKPOINT_RE",
+    "EpisodeLogCallback",
+    "HeldOutEvalCallback",
+    "PeriodicCheckpointCallback",
+    "ResumableCSVOutputFormat",
+    "latest_checkpoint",
+    "save_checkpoint",
+    "truncate_after",
+]
+
+CHECKPOINT_RE = re.compile(r"^step_(\d+)\.zip$")
+
+
+def save_checkpoint(model: Any, folder: Path, keep: int = 5) -> Path:
+    """Save ``checkpoints/step_<N>.zip`` (+ ``step_<N>_vecnormalize.pkl``); keep the newest."""
+    folder.mkdir(parents=True, exist_ok=True)
+    steps = int(model.num_timesteps)
+    path = folder / f"step_{steps}.zip"
+    vecnorm = model.get_vec_normalize_env()
+    if vecnorm is not None:  # stats first: a checkpoint zip always has its stats beside it
+        atomic_save_pickle(vecnorm, folder / f"step_{steps}_vecnormalize.pkl")
+    atomic_save_model(model, path)
+    found = sorted(_checkpoints(folder))
+    for _steps, old in found[:-keep]:
+        old.unlink(missing_ok=True)
+        old.with_name(f"{old.stem}_vecnormalize.pkl").unlink(missing_ok=True)
+    return path
+
+
+def _checkpoints(folder: Path) -> list[tuple[int, Path]]:
+    if not folder.is_dir():
+        return []
+    out = []
+    for p in folder.iterdir():
+        m = CHECKPOINT_RE.match(p.name)
+        if m:
+            out.append((int(m.group(1)), p))
+    return out
+
+
+def latest_checkpoint(folder: Path) -> Path | None:
+    """The checkpoint with the most steps in ``folder``, or None."""
+    found = _checkpoints(folder)
+    return max(found)[1] if found else None
+
+
+class PeriodicCheckpointCallback(BaseCallback):
+    """Checkpoint every ``freq`` env steps (counted from ``model.num_timesteps``)."""
+
+    def __init__(self, folder: Path, freq: int, keep: int = 5) -> None:
+        super().__init__()
+        self.folder = folder
+        self.freq = freq
+        self.keep = keep
+        self._next = 0
+
+    def _on_training_start(self) -> None:
+        self._next = (int(self.model.num_timesteps) // self.freq + 1) * self.freq
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self._next:
+            save_checkpoint(self.model, self.folder, self.keep)
+            self._next = (self.num_timesteps // self.freq + 1) * self.freq
+        return True
+
+
+class HeldOutEvalCallback(BaseCallback):
+    """Evaluate on a benchmark suite's held-out cells every ``freq`` env steps; keep the best.
+
+    The score is the leaderboard's order: success rate, then lower cross-track RMS. Every
+    evaluation uses the suite's fixed seeds, so scores compare across evaluations. The best
+    model goes to ``best_model.zip`` with its statistics in ``best_model_vecnormalize.pkl``;
+    each evaluation is appended to ``evaluations.csv`` and logged under ``eval/``.
+    """
+
+    def __init__(self, suite: BenchmarkSuite, run_dir: Path, freq: int) -> None:
+        super().__init__()
+        self.suite = suite
+        self.run_dir = run_dir
+        self.freq = freq
+        self._next = 0
+        self.last_eval_step = -1
+        self.best: tuple[float, float] | None = None
+        best_file = run_dir / "best.json"
+        if best_file.is_file():
+            import json
+
+            data = json.loads(best_file.read_text())
+            self.best = (data["success_rate"], -data["cross_track_rms"])
+
+    def _on_training_start(self) -> None:
+        self._next = (int(self.model.num_timesteps) // self.freq + 1) * self.freq
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self._next:
+            self.evaluate_now()
+            self._next = (self.num_timesteps // self.freq + 1) * self.freq
+        return True
+
+    def evaluate_now(self) -> dict[str, float]:
+        from agents.evaluate import evaluate
+        from agents.policies import PPOAgent
+
+        self.num_timesteps = self.last_eval_step = int(self.model.num_timesteps)
+        agent = PPOAgent(self.model, self.model.get_vec_normalize_env(), name="training")
+        result = evaluate(agent, self.suite, record="none")
+        m = result.overall
+        for key, value in m.items():
+            self.logger.record(f"eval/{key}", value)
+        self.logger.dump(self.num_timesteps)
+        score = (m["success_rate"], -m["cross_track_rms"])
+        if self.best is None or score > self.best:
+            self.best = score
+            vecnorm = self.model.get_vec_normalize_env()
+            if vecnorm is not None:
+                atomic_save_pickle(vecnorm, self.run_dir / "best_model_vecnormalize.pkl")
+            atomic_save_model(self.model, self.run_dir / "best_model.zip")
+            atomic_write_json(self.run_dir / "best.json", {"timesteps": self.num_timesteps, **m})
+        _append_csv(
+            self.run_dir / "evaluations.csv",
+            {"timesteps": self.num_timesteps, "time": time.time(), **m},
+        )
+        return m
+
+
+def _append_csv(path: Path, row: dict[str, Any]) -> None:
+    new = not path.is_file() or path.stat().st_size == 0
+    with path.open("a", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(row))
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
+
+
+EPISODE_FIELDS = ("timesteps", "env", "return", "length", "success", "cross_track_rms",
+                  "collision", "wall_time")  # fmt: skip
+
+
+class EpisodeLogCallback(BaseCallback):
+    """Append every finished training episode to ``episodes.csv`` (the learning curve).
+
+    Columns: ``timesteps`` (model steps when it ended), ``env``, ``return``, ``length``,
+    ``success`` (1/0, empty if the env reports none), ``cross_track_rms`` [m] (empty if none),
+    ``collision``, ``wall_time`` [s since the epoch]. On resume rows past the checkpoint's step
+    count (written after it, then lost) are dropped first, so the curve has no duplicates.
+    """
+
+    def __init__(self, path: Path, resume_from: int | None = None) -> None:
+        super().__init__()
+        self.path = path
+        if resume_from is not None and path.is_file():
+            truncate_after(path, resume_from)
+        self._fh: Any = None
+        self._writer: Any = None
+        self._cte2: np.ndarray | None = None
+        self._n: np.ndarray | None = None
+
+    def _on_training_start(self) -> None:
+        new = not self.path.is_file() or self.path.stat().st_size == 0
+        self._fh = self.path.open("a", newline="")
+        self._writer = csv.writer(self._fh)
+        if new:
+            self._writer.writerow(EPISODE_FIELDS)
+        n = self.training_env.num_envs
+        self._cte2 = np.zeros(n)
+        self._n = np.zeros(n, dtype=np.int64)
+
+    def _on_step(self) -> bool:
+        infos = self.locals["infos"]
+        dones = self.locals["dones"]
+        for i, info in enumerate(infos):
+            cte = info.get("cross_track_error")
+            if cte is not None:
+                self._cte2[i] += float(cte) ** 2
+                self._n[i] += 1
+            if dones[i] and "episode" in info:
+                ep = info["episode"]
+                success = info.get("is_success")
+                coll = info.get("collision")
+                rms = math.sqrt(self._cte2[i] / self._n[i]) if self._n[i] else ""
+                self._writer.writerow(
+                    [
+                        self.num_timesteps,
+                        i,
+                        float(ep["r"]),
+                        int(ep["l"]),
+                        "" if success is None else int(bool(success)),
+                        rms,
+                        "" if coll is None else int(bool(coll)),
+                        round(time.time(), 3),
+                    ]
+                )
+                self._cte2[i] = 0.0
+                self._n[i] = 0
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.flush()
+
+    def _on_training_end(self) -> None:
+        self.close()
+
+    def flush(self) -> None:
+        if self._fh is not None:
+            self._fh.flush()
+            os.fsync(self._fh.fileno())
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self.flush()
+            self._fh.close()
+            self._fh = None
+
+
+def truncate_after(path: Path, steps: int, column: str = "timesteps") -> None:
+    """Drop the rows of a CSV whose ``column`` (a step count) is greater than ``steps``."""
+    if not path.is_file():
+        return
+    with path.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        return
+    head, body = rows[0], rows[1:]
+    if column not in head:
+        return
+    col = head.index(column)
+    keep = [r for r in body if r and (not r[col] or int(float(r[col])) <= steps)]
+    if len(keep) == len(body):
+        return
+    import io
+
+    from agents.fileio import atomic_write_text
+
+    buf = io.StringIO()
+    csv.writer(buf).writerows([head, *keep])
+    atomic_write_text(path, buf.getvalue())
+
+
+class ResumableCSVOutputFormat(CSVOutputFormat):
+    """SB3's CSV logger (``progress.csv``) that appends to an existing file on resume."""
+
+    def __init__(self, filename: str) -> None:
+        path = Path(filename)
+        if path.is_file() and path.stat().st_size > 0:
+            self.file = path.open("r+")
+            header = self.file.readline().rstrip("\n")
+            self.keys = header.split(",") if header else []
+            self.file.seek(0, os.SEEK_END)
+        else:
+            self.file = path.open("w+")
+            self.keys = []
+        self.separator = ","
+        self.quotechar = '"'

@@ -1,0 +1,382 @@
+"""The ``mobrob`` command line: train, eval, compare, bench, video.
+
+Every subcommand has ``--help`` (with defaults). A mistake the user can fix (a missing file,
+an unknown agent, a model trained for another observation space, a bad config value) prints
+one line ``mobrob <cmd>: error: ...`` and exits with code 2 (``--debug`` shows the traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import runpy
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from agents.errors import UsageError
+from agents.suite import DEFAULT_SUITE, repo_root
+
+__all__ = ["build_parser", "main"]
+
+_FMT = argparse.ArgumentDefaultsHelpFormatter
+DEFAULT_PPO_CONFIG = repo_root() / "configs" / "ppo" / "ppo_default.yaml"
+
+
+def _add_train(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "train",
+        formatter_class=_FMT,
+        help="train PPO from a zoo-format YAML",
+        description="Train PPO (stable-baselines3) into runs/<name>/, or resume "
+        "a run from its newest checkpoint with --resume.",
+    )
+    p.add_argument("--config", default=str(DEFAULT_PPO_CONFIG), help="PPO config YAML")
+    p.add_argument(
+        "--env-id",
+        default=None,
+        help="env id block of the config (required if it has several; default "
+        "mobrob_gym/PathFollow-v0 when present)",
+    )
+    p.add_argument("--name", default=None, help="run name (default: <config>_<env>_s<seed>)")
+    p.add_argument("--runs-dir", default="runs", help="folder of the run folders")
+    p.add_argument(
+        "--resume",
+        metavar="RUN_DIR",
+        default=None,
+        help="continue this run from its newest checkpoint",
+    )
+    p.add_argument(
+        "--n-timesteps", type=int, default=None, help="total env steps (overrides the config)"
+    )
+    p.add_argument("--seed", type=int, default=None, help="seed (overrides the config)")
+    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (overrides)")
+    p.add_argument(
+        "--vec-env",
+        choices=("dummy", "subproc"),
+        default=None,
+        help="DummyVecEnv or SubprocVecEnv (overrides the config)",
+    )
+    p.add_argument("--threads", type=int, default=1, help="torch threads")
+    p.add_argument("--device", default="cpu", help="torch device")
+    p.add_argument("--no-progress-bar", action="store_true", help="hide the progress bar")
+    p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (1: log tables)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
+
+
+def _add_suite_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--suite", default=str(DEFAULT_SUITE), help="benchmark suite YAML")
+    p.add_argument(
+        "--episodes", type=int, default=None, help="episodes per cell (default: the suite's)"
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help="base seed: episode i uses seed+i (default: the suite's)",
+    )
+    p.add_argument("--env-id", default=None, help="env id (default: the suite's)")
+    p.add_argument("--track", nargs="+", default=None, help="tracks (default: the suite's)")
+    p.add_argument("--vehicle", nargs="+", default=None, help="vehicles (default: the suite's)")
+    p.add_argument("--localiser", nargs="+", default=None, help="localisers (default: the suite's)")
+    p.add_argument(
+        "--max-episode-steps",
+        type=int,
+        default=None,
+        help="time limit [steps] (default: the suite's, else the env's)",
+    )
+
+
+def _add_eval(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "eval",
+        formatter_class=_FMT,
+        help="evaluate one agent on a suite",
+        description="Evaluate a baseline (by name) or a PPO model (.zip or run "
+        "folder) on a benchmark suite with fixed seeds; print a table and write "
+        "the metrics as JSON (and CSV).",
+    )
+    p.add_argument("--agent", required=True, help="baseline name or PPO model path")
+    _add_suite_args(p)
+    p.add_argument("--json", default=None, help="write the metrics JSON here")
+    p.add_argument("--csv", default=None, help="write per-cell metrics CSV here")
+    p.add_argument(
+        "--trajectories", default=None, help="write the trajectories (.npz) of every episode here"
+    )
+
+
+def _add_compare(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "compare",
+        formatter_class=_FMT,
+        help="leaderboard and report",
+        description="Evaluate several agents on one suite and write "
+        "reports/<name>/ (LEADERBOARD.md, plots, GIFs).",
+    )
+    p.add_argument(
+        "--agents",
+        nargs="+",
+        default=None,
+        help="agents (baseline names, model paths; default: every baseline)",
+    )
+    _add_suite_args(p)
+    p.add_argument("--name", default=None, help="report name (default: the suite's)")
+    p.add_argument("--reports-dir", default="reports", help="folder of the report folders")
+    p.add_argument("--run", nargs="*", default=(), help="extra run folders for learning curves")
+    p.add_argument("--no-video", action="store_true", help="skip the GIFs")
+
+
+def _add_bench(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "bench",
+        formatter_class=_FMT,
+        help="run a benchmarks/ script",
+        description="Run benchmarks/<name>.py (as `python -m benchmarks.<name>`)"
+        "; arguments after the name go to the script.",
+    )
+    p.add_argument("--list", action="store_true", help="list the benchmark scripts")
+    p.add_argument("name", nargs="?", default=None, help="benchmark (default: run_all)")
+    p.add_argument("args", nargs=argparse.REMAINDER, help="arguments for the script")
+
+
+def _add_video(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "video",
+        formatter_class=_FMT,
+        help="record a GIF of one episode",
+        description="Record one deterministic episode of an agent as a GIF "
+        "(the env's rgb_array frames, particles included).",
+    )
+    p.add_argument("--agent", required=True, help="baseline name or PPO model path")
+    p.add_argument("--track", default="s_curve", help="track name")
+    p.add_argument("--out", required=True, help="GIF path")
+    p.add_argument("--env-id", default="mobrob_gym/PathFollow-v0", help="env id")
+    p.add_argument("--vehicle", default=None, help="vehicle (default: the env id's)")
+    p.add_argument("--localiser", default="mcl", help="localiser")
+    p.add_argument("--seed", type=int, default=0, help="reset seed")
+    p.add_argument("--every", type=int, default=2, help="keep one frame in this many steps")
+    p.add_argument("--fps", type=float, default=None, help="GIF frame rate (default: real time)")
+    p.add_argument("--max-steps", type=int, default=None, help="time limit [steps]")
+    p.add_argument("--size", type=int, default=360, help="frame side [px]")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mobrob",
+        formatter_class=_FMT,
+        description="mobrob-gym: train, evaluate and compare path followers.",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in (_add_train, _add_eval, _add_compare, _add_bench, _add_video):
+        add(sub)
+    return parser
+
+
+# ---------------------------------------------------------------- commands
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from agents.ppo_config import load_ppo_config
+    from agents.train import resume, train
+
+    common = {
+        "progress_bar": not args.no_progress_bar,
+        "verbose": args.verbose,
+        "n_threads": args.threads,
+        "device": args.device,
+    }
+    if args.resume:
+        result = resume(args.resume, n_timesteps=args.n_timesteps, **common)
+    else:
+        env_id = args.env_id
+        if env_id is None:
+            from mobrob_gym.config import load_yaml
+
+            ids = list(load_yaml(args.config)) if Path(args.config).is_file() else []
+            if len(ids) > 1 and "mobrob_gym/PathFollow-v0" in ids:
+                env_id = "mobrob_gym/PathFollow-v0"
+        config = load_ppo_config(args.config, env_id)
+        changes = {
+            "n_timesteps": args.n_timesteps,
+            "seed": args.seed,
+            "n_envs": args.n_envs,
+            "vec_env": args.vec_env,
+        }
+        config = config.replace(**{k: v for k, v in changes.items() if v is not None})
+        name = args.name or (
+            f"{Path(args.config).stem}_{config.env_id.split('/')[-1]}_s{config.seed}"
+        )
+        result = train(config, Path(args.runs_dir) / name, overwrite=args.overwrite, **common)
+    status = "interrupted" if result.interrupted else "done"
+    print(
+        f"{status}: {result.num_timesteps} steps in {result.run_dir} "
+        f"({result.session_steps} this session, {result.steps_per_second:.0f} steps/s)"
+    )
+    if result.interrupted:
+        print(f"checkpoint saved; continue with: mobrob train --resume {result.run_dir}")
+        return 130
+    return 0
+
+
+def _suite_from_args(args: argparse.Namespace):
+    from agents.suite import load_suite
+
+    suite = load_suite(args.suite)
+    return suite.replace(
+        episodes=args.episodes,
+        base_seed=args.seed,
+        env_id=args.env_id,
+        tracks=args.track,
+        vehicles=args.vehicle,
+        localisers=args.localiser,
+        max_episode_steps=args.max_episode_steps,
+    )
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    from agents.evaluate import evaluate, format_table
+    from agents.policies import load_agent
+
+    suite = _suite_from_args(args)
+    agent = load_agent(args.agent)
+    result = evaluate(agent, suite, record="all" if args.trajectories else "none")
+    print(
+        f"{agent.name} on suite {suite.name} ({len(result.episodes)} episodes, "
+        f"{result.wall_time:.1f} s)"
+    )
+    print(format_table([*result.cells.items(), ("overall", result.overall)]))
+    if args.json:
+        print(f"wrote {result.write_json(args.json)}")
+    if args.csv:
+        print(f"wrote {result.write_csv(args.csv)}")
+    if args.trajectories:
+        print(f"wrote {result.save_trajectories(args.trajectories)}")
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from agents.compare import compare
+    from agents.evaluate import format_table
+    from agents.policies import baseline_names
+
+    suite = _suite_from_args(args)
+    agents = args.agents or list(baseline_names())
+    if not agents:
+        raise UsageError("no agents: pass --agents (the baselines package is not installed)")
+    out = Path(args.reports_dir) / (args.name or suite.name)
+
+    def progress(result):
+        print(
+            f"  {result.agent}: success {result.overall['success_rate']:.2f} "
+            f"({result.wall_time:.1f} s)",
+            flush=True,
+        )
+
+    comp = compare(
+        agents,
+        suite,
+        out,
+        video=not args.no_video,
+        learning_curves=[Path(r) for r in args.run],
+        on_result=progress,
+    )
+    print(format_table([(r.agent, r.overall) for r in comp.results], first="agent"))
+    print(f"wrote {out / 'LEADERBOARD.md'} ({len(comp.figures)} figures, {len(comp.videos)} GIFs)")
+    return 0
+
+
+def _bench_names() -> list[str]:
+    folder = repo_root() / "benchmarks"
+    if not folder.is_dir():
+        return []
+    return sorted(p.stem for p in folder.glob("*.py") if not p.stem.startswith("_"))
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    names = _bench_names()
+    if args.list or (args.name is None and "run_all" not in names):
+        print("benchmarks:" if names else "no benchmark scripts in benchmarks/ yet")
+        for n in names:
+            print(f"  {n}")
+        return 0
+    name = args.name or "run_all"
+    if name not in names and f"bench_{name}" in names:
+        name = f"bench_{name}"
+    if name not in names:
+        close = difflib.get_close_matches(name, names, n=1, cutoff=0.0)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise UsageError(f"unknown benchmark {name!r}{hint} (see mobrob bench --list)")
+    root = str(repo_root())
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    old_argv = sys.argv
+    sys.argv = [f"benchmarks/{name}.py", *args.args]
+    try:
+        runpy.run_module(f"benchmarks.{name}", run_name="__main__", alter_sys=True)
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        sys.argv = old_argv
+    return 0
+
+
+def _cmd_video(args: argparse.Namespace) -> int:
+    from agents.policies import load_agent
+    from agents.video import record_gif
+
+    agent = load_agent(args.agent)
+    kwargs = {"track": args.track, "localiser": args.localiser}
+    if args.vehicle:
+        kwargs["vehicle"] = args.vehicle
+    res = record_gif(
+        agent,
+        args.out,
+        env_id=args.env_id,
+        env_kwargs=kwargs,
+        seed=args.seed,
+        every=args.every,
+        fps=args.fps,
+        max_steps=args.max_steps,
+        render_size=args.size,
+    )
+    print(
+        f"wrote {res.path}: {res.frames} frames, {res.steps} steps, "
+        f"{'success' if res.success else 'no success'}, return {res.episode_return:.2f}"
+    )
+    return 0
+
+
+_COMMANDS = {"train": _cmd_train, "eval": _cmd_eval, "compare": _cmd_compare,
+             "bench": _cmd_bench, "video": _cmd_video}  # fmt: skip
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0 ok, 2 usage error, 130 interrupted)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except KeyboardInterrupt:
+        print(f"mobrob {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except (UsageError, FileNotFoundError, ValueError, TypeError) as exc:
+        if args.debug:
+            raise
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"mobrob {args.command}: error: {msg}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        if args.debug or not _is_gym_error(exc):
+            raise
+        print(f"mobrob {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _is_gym_error(exc: Exception) -> bool:
+    import gymnasium.error
+
+    return isinstance(exc, gymnasium.error.Error)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

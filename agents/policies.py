@@ -1,0 +1,229 @@
+"""Agents: a classical baseline by name or a saved PPO model, behind one ``predict``.
+
+``load_agent("pid")`` gives a baseline from :mod:`baselines`; ``load_agent("runs/x/model.zip")``
+(or a run folder, which means its ``best_model.zip``, else ``model.zip``) gives a PPO policy
+whose observations are normalised with the VecNormalize statistics saved beside the model
+(``<stem>_vecnormalize.pkl``, else ``vecnormalize.pkl`` in the same folder). Either way
+``agent.policy_for(env)`` returns an object with stable-baselines3's
+``predict(obs, state, episode_start, deterministic) -> (action, state)``, batch-capable, after
+checking that the model was trained for this env's observation and action spaces.
+"""
+
+from __future__ import annotations
+
+import difflib
+import pickle
+import zipfile
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+from gymnasium import spaces
+
+from agents.errors import UsageError
+
+__all__ = [
+    "Agent",
+    "BaselineAgent",
+    "PPOAgent",
+    "Predictor",
+    "baseline_names",
+    "check_spaces",
+    "load_agent",
+    "vecnormalize_path",
+]
+
+
+class Predictor(Protocol):
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, Any]: ...
+
+
+def baseline_names() -> tuple[str, ...]:
+    """The classical followers' names (empty if the baselines package is not there)."""
+    try:
+        from baselines import CONTROLLER_NAMES
+    except ImportError:
+        return ()
+    return tuple(CONTROLLER_NAMES)
+
+
+class Agent:
+    """Something that can act in an env: ``policy_for(env)`` gives its predictor there."""
+
+    name: str
+    kind: str  # "baseline" or "ppo"
+    run_dir: Path | None = None  # the training run, for the learning curve
+
+    def policy_for(self, env: Any) -> Predictor:
+        raise NotImplementedError
+
+    def applies_to(self, env: Any) -> bool:
+        """Whether this agent can drive ``env``'s vehicle at all (else the cell is skipped)."""
+        return True
+
+
+class BaselineAgent(Agent):
+    """A classical follower from :func:`baselines.make_controller`."""
+
+    kind = "baseline"
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def policy_for(self, env: Any) -> Predictor:
+        from baselines import make_controller
+
+        return make_controller(self.name, env)
+
+    def applies_to(self, env: Any) -> bool:
+        import mobrob_gym
+        from baselines import applies_to
+
+        return bool(applies_to(self.name, mobrob_gym.describe(env).vehicle))
+
+
+def _space_text(space: spaces.Space) -> str:
+    if isinstance(space, spaces.Box):
+        return f"Box(shape={space.shape})"
+    return repr(space)
+
+
+def _same_space(a: spaces.Space, b: spaces.Space) -> bool:
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, spaces.Box):
+        return a.shape == b.shape and np.allclose(a.low, b.low) and np.allclose(a.high, b.high)
+    if isinstance(a, spaces.Dict):
+        return a.keys() == b.keys() and all(_same_space(a[k], b[k]) for k in a.keys())
+    return a == b
+
+
+def check_spaces(model: Any, env: Any, what: str) -> None:
+    """Raise :class:`UsageError` unless ``model`` was trained for ``env``'s spaces."""
+    for label in ("observation", "action"):
+        m_space = getattr(model, f"{label}_space")
+        e_space = getattr(env, f"{label}_space")
+        if not _same_space(m_space, e_space):
+            raise UsageError(
+                f"{what} was trained for {label} space {_space_text(m_space)} but this env has "
+                f"{_space_text(e_space)}; evaluate it on the env config it was trained on "
+                "(see config.yaml in its run folder)"
+            )
+
+
+def vecnormalize_path(model_path: Path) -> Path | None:
+    """The VecNormalize statistics saved beside ``model_path``, or None."""
+    own = model_path.with_name(f"{model_path.stem}_vecnormalize.pkl")
+    if own.is_file():
+        return own
+    shared = model_path.with_name("vecnormalize.pkl")
+    return shared if shared.is_file() else None
+
+
+class _NormalisedPolicy:
+    """``model.predict`` on observations normalised by frozen VecNormalize statistics."""
+
+    def __init__(self, model: Any, vecnorm: Any | None) -> None:
+        self.model = model
+        self.vecnorm = vecnorm
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, Any]:
+        if self.vecnorm is not None and self.vecnorm.norm_obs:
+            observation = self.vecnorm.normalize_obs(observation)
+        return self.model.predict(
+            observation, state=state, episode_start=episode_start, deterministic=deterministic
+        )
+
+
+class PPOAgent(Agent):
+    """A stable-baselines3 PPO policy (a saved .zip, or a live model during training)."""
+
+    kind = "ppo"
+
+    def __init__(
+        self,
+        model: Any,
+        vecnorm: Any | None,
+        name: str,
+        run_dir: Path | None = None,
+        path: Path | None = None,
+    ) -> None:
+        self.model = model
+        self.vecnorm = vecnorm
+        self.name = name
+        self.run_dir = run_dir
+        self.path = path
+
+    @classmethod
+    def load(cls, path: str | Path, device: str = "cpu", n_threads: int | None = 1) -> PPOAgent:
+        """Load a model (.zip or run folder) and the VecNormalize statistics beside it.
+
+        ``n_threads`` sets ``torch.set_num_threads`` (process-wide; None leaves it): a small
+        MLP evaluated one step at a time runs fastest on one thread, and on a loaded 2-core
+        machine torch's default thread pool made each forward pass ~7 ms instead of ~50 us.
+        """
+        path = Path(path)
+        if path.is_dir():
+            for candidate in ("best_model.zip", "model.zip"):
+                if (path / candidate).is_file():
+                    path = path / candidate
+                    break
+            else:
+                raise FileNotFoundError(f"no best_model.zip or model.zip in {path}")
+        if not path.is_file():
+            raise FileNotFoundError(f"model file not found: {path}")
+        if not zipfile.is_zipfile(path):
+            raise UsageError(f"{path} is not a stable-baselines3 model (not a .zip archive)")
+        import torch
+        from stable_baselines3 import PPO
+
+        if n_threads is not None:
+            torch.set_num_threads(n_threads)
+
+        try:
+            model = PPO.load(path, device=device)
+        except (ValueError, KeyError, zipfile.BadZipFile) as exc:
+            raise UsageError(f"cannot load {path} as a PPO model: {exc}") from exc
+        vecnorm = None
+        vn_path = vecnormalize_path(path)
+        if vn_path is not None:
+            with vn_path.open("rb") as fh:
+                vecnorm = pickle.load(fh)
+            vecnorm.training = False
+            vecnorm.norm_reward = False
+        run_dir = path.parent.parent if path.parent.name == "checkpoints" else path.parent
+        name = f"ppo:{run_dir.name}/{path.stem}"
+        return cls(model, vecnorm, name, run_dir=run_dir, path=path)
+
+    def policy_for(self, env: Any) -> Predictor:
+        check_spaces(self.model, env, f"model {self.path or self.name}")
+        return _NormalisedPolicy(self.model, self.vecnorm)
+
+
+def load_agent(spec: str, device: str = "cpu", n_threads: int | None = 1) -> Agent:
+    """A baseline name, a PPO model path (.zip) or a run folder -> :class:`Agent`."""
+    names = baseline_names()
+    if spec in names:
+        return BaselineAgent(spec)
+    path = Path(spec)
+    if spec.endswith(".zip") or path.is_dir() or path.exists():
+        return PPOAgent.load(path, device=device, n_threads=n_threads)
+    close = difflib.get_close_matches(spec, names, n=1, cutoff=0.0)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    listed = ", ".join(names) if names else "none installed"
+    raise UsageError(
+        f"unknown agent {spec!r}{hint} (baselines: {listed}; or a path to a PPO "
+        "model .zip or a run folder)"
+    )

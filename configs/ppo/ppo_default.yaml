@@ -1,0 +1,45 @@
+# PPO (stable-baselines3) for every mobrob_gym env id, rl-baselines3-zoo format.
+# Numbers: write 1_000_000 and 3.0e-4 (PyYAML reads 1e6 and 3e-4 as strings).
+# Training sees random tracks only; the eval suite's named tracks are held out.
+# Start point (DESIGN.md section 5): batch_size 512, n_epochs 5, n_steps 256 x 8 envs.
+
+mobrob_gym/PathFollow-v0: &ppo_defaults
+  n_envs: 8                      # DummyVecEnv; on 2 cores it beats SubprocVecEnv
+  n_timesteps: 1_000_000         # [steps]
+  policy: MlpPolicy
+  n_steps: 256                   # per env per rollout [steps] -> 2048 per update
+  batch_size: 512
+  n_epochs: 5
+  learning_rate: 3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch: [64, 64]
+    activation_fn: tanh
+    log_std_init: -0.5
+  normalize:
+    norm_obs: true
+    norm_reward: true
+    clip_obs: 10.0
+  env_kwargs:
+    localiser: mcl
+    track: random
+  eval_suite: configs/benchmark/default.yaml
+  eval_freq: 50_000              # [steps]
+  eval_episodes: 2               # per held-out cell during training
+  checkpoint_freq: 100_000       # [steps]
+  keep_checkpoints: 5
+  seed: 0
+
+mobrob_gym/PathFollowTricycleFront-v0:
+  <<: *ppo_defaults
+
+mobrob_gym/PathFollowTricycleRear-v0:
+  <<: *ppo_defaults
+
+mobrob_gym/PathFollowAckermann-v0:
+  <<: *ppo_defaults
