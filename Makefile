@@ -24,8 +24,12 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
+# The main job: a short PPO run to show training works, then every baseline and the shipped
+# PPO model on the default benchmark under MCL: leaderboard printed, report in reports/demo/.
 demo: $(STAMP)
-	SDL_VIDEODRIVER=dummy $(BIN)/python -m mobrob_gym.demo
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob train --config configs/ppo/ppo_tiny.yaml \
+		--name demo_tiny --overwrite --no-progress-bar
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob compare --name demo
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run_all

@@ -117,7 +117,8 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
         "--agents",
         nargs="+",
         default=None,
-        help="agents (baseline names, model paths; default: every baseline)",
+        help="agents (baseline names, model paths; default: every baseline and the shipped "
+        "models/ppo_<vehicle>/model.zip of the suite's vehicles)",
     )
     _add_suite_args(p)
     p.add_argument("--name", default=None, help="report name (default: the suite's)")
@@ -255,13 +256,19 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def shipped_models(vehicles) -> list[str]:
+    """The trained models shipped in ``models/ppo_<vehicle>/model.zip`` that exist."""
+    found = (repo_root() / "models" / f"ppo_{v}" / "model.zip" for v in vehicles)
+    return [str(p) for p in found if p.is_file()]
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     from agents.compare import compare
     from agents.evaluate import format_table
     from agents.policies import baseline_names
 
     suite = _suite_from_args(args)
-    agents = args.agents or list(baseline_names())
+    agents = args.agents or list(baseline_names()) + shipped_models(suite.vehicles)
     if not agents:
         raise UsageError("no agents: pass --agents (the baselines package is not installed)")
     out = Path(args.reports_dir) / (args.name or suite.name)

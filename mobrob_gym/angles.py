@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["circular_mean", "wrap_angle"]
 
 
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+
+
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
-    """Wrap ``angle`` [rad] into [-pi, pi). Works on scalars and arrays (elementwise)."""
+    """Wrap ``angle`` [rad] into [-pi, pi). Works on scalars and arrays (elementwise).
+
+    Scalars (Python or numpy floats and ints) take a plain-float path: Python's float ``%``
+    is numpy's ``remainder`` (same algorithm), so both paths give bit-identical results.
+    """
+    if isinstance(angle, float | int) and not isinstance(angle, bool):
+        return (float(angle) + _PI) % _TWO_PI - _PI
     wrapped = (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
     return wrapped if np.ndim(angle) else float(wrapped)
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from mobrob_gym.config import (
+    check_in_range,
     check_nonneg,
     check_positive,
     from_mapping,
@@ -53,8 +54,11 @@ class VehicleConfig:
 
     kind: str = "differential"  # differential | tricycle_front | tricycle_rear | ackermann
     params: Mapping[str, Any] | None = None  # overrides of the vehicle's parameters
+    wheel_radius_error: float = 0.01  # std of each driven wheel's true radius relative to the
+    # calibrated radius the encoders assume, drawn per episode (clipped at 3 std) [-]
 
     def __post_init__(self) -> None:
+        check_in_range("vehicle.wheel_radius_error", self.wheel_radius_error, 0.0, 0.1)
         if self.kind not in VEHICLE_KINDS:
             from mobrob_gym.config import closest_key_hint
 

@@ -2,8 +2,9 @@
 
 Each random part draws from its own child Generator, seeded from the env's ``np_random``, so
 changing (say) the number of particles does not change the track or the sensor noise.
-Named tracks and their maps (and the likelihood fields built from them) are cached per env:
-they do not depend on the episode's seed.
+Named tracks and their maps (and the localiser's likelihood field and free-space sampler built
+from them) are cached per env, the last ``_MAX_CACHED_TRACKS`` of them: they do not depend on
+the episode's seed. Random tracks build everything afresh at every reset.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ from mobrob_gym.world import Ground, World, make_vehicle
 from mobrob_gym.world.maps import Map, make_map
 
 __all__ = ["EpisodeSetup", "build_episode", "build_track"]
+
+_MAX_CACHED_TRACKS = 16  # named/explicit tracks whose path, map and MCL field are kept [-]
 
 
 @dataclass
@@ -55,11 +58,18 @@ def build_track(cfg: EnvConfig, min_turn_radius: float, rng: np.random.Generator
     wall = max(cfg.map.wall_distance, t.corridor)
     room = {"margin": wall - t.corridor, "self_clearance": 2.0 * wall + 0.2}
     if t.name == "random":
-        return random_track(rng, min_turn_radius=radius, length=t.random_length, bounds=bounds,
-                            corridor=t.corridor, **room)
+        return random_track(
+            rng,
+            min_turn_radius=radius,
+            length=t.random_length,
+            bounds=bounds,
+            corridor=t.corridor,
+            **room,
+        )
     if t.name == "random_polyline":
-        return random_polyline_track(rng, length=t.random_length, bounds=bounds,
-                                     corridor=t.corridor, **room)
+        return random_polyline_track(
+            rng, length=t.random_length, bounds=bounds, corridor=t.corridor, **room
+        )
     return make_track(t.name, scale=t.scale, corridor=t.corridor)
 
 
@@ -71,11 +81,17 @@ def _track_key(cfg: EnvConfig) -> Any:
 
 
 def build_episode(cfg: EnvConfig, seeds: np.ndarray, cache: dict[Any, Any]) -> EpisodeSetup:
-    """Build the episode for ``cfg`` from five seeds drawn from the env's ``np_random``."""
-    track_rng, map_rng, sensor_rng, filter_rng, scenario_rng = (
+    """Build the episode for ``cfg`` from six seeds drawn from the env's ``np_random``."""
+    track_rng, map_rng, sensor_rng, filter_rng, scenario_rng, physics_rng = (
         np.random.default_rng(int(s)) for s in seeds
     )
     vehicle = make_vehicle(cfg.vehicle.kind, cfg.vehicle.params)
+    # Each driven wheel's true radius differs from the calibrated one the odometry uses, so dead
+    # reckoning drifts as on a real robot (SEED_NOTES section 2), on top of physical slip.
+    std = cfg.vehicle.wheel_radius_error
+    for wheel in vehicle.wheels:
+        if wheel.driven and std > 0.0:
+            wheel.set_radius_error(float(np.clip(physics_rng.normal(0.0, std), -3 * std, 3 * std)))
     spec = vehicle.spec
     key = _track_key(cfg)
     if key is not None and key in cache:
@@ -90,7 +106,10 @@ def build_episode(cfg: EnvConfig, seeds: np.ndarray, cache: dict[Any, Any]) -> E
             **dict(cfg.map.params or {}),
         )
         if key is not None:
+            while len(cache) >= 2 * _MAX_CACHED_TRACKS:  # oldest first (insertion order)
+                del cache[next(iter(cache))]
             cache[key] = (path, world_map)
+            cache[("localiser", key)] = {}
 
     scenario = cfg.scenario
     patches = list(scenario.ice_patches)
@@ -116,7 +135,13 @@ def build_episode(cfg: EnvConfig, seeds: np.ndarray, cache: dict[Any, Any]) -> E
         )
     sensors = SensorSuite(sensors_cfg, world_map)
     localiser = make_localiser(
-        cfg.localiser.name, vehicle.odometry, world_map, sensors.scanner, cfg.localiser, filter_rng
+        cfg.localiser.name,
+        vehicle.odometry,
+        world_map,
+        sensors.scanner,
+        cfg.localiser,
+        filter_rng,
+        cache=cache.setdefault(("localiser", key), {}) if key is not None else None,
     )
     if cfg.start.localiser_mode == "global":
         localiser.reset(None, None, mode="global")

@@ -21,6 +21,10 @@ from mobrob_gym.world import VehicleSpec, make_vehicle
 __all__ = ["EnvDescription", "PathFollowEnv", "describe"]
 
 
+_ORIGIN = np.zeros(3)
+_ORIGIN.flags.writeable = False
+
+
 class PathFollowEnv(gym.Env):
     """Follow a path with a wheeled robot that knows only what its localiser believes.
 
@@ -70,7 +74,7 @@ class PathFollowEnv(gym.Env):
 
     ## Rewards
 
-    From the true pose, per step: ``10 * progress [m] - 2 * cte^2 - 0.1 * heading_error^2
+    From the true pose, per step: ``10 * progress [m] - 20 * cte^2 - 0.1 * heading_error^2
     - 0.01 |a|^2 - 0.05 |a - a_prev|^2``, ``-20`` on a collision, ``-20`` on losing the track,
     ``+20`` on completing the path (weights in ``reward``; terms in ``info["reward_terms"]``).
 
@@ -127,6 +131,9 @@ class PathFollowEnv(gym.Env):
         self.observation_space = self.observation_layout.space()
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self._episode: EpisodeSetup | None = None
+        c = cfg.observation
+        self._ahead_offsets = c.spacing * np.arange(1, c.n_ahead + 1)
+        self._obs_buf = np.zeros(self.observation_layout.size)  # physical values, layout order
         self._renderer = None
         self._cache: dict[Any, Any] = {}
         self._trails: tuple[list, list] = ([], [])  # true and estimated positions, rendering
@@ -161,19 +168,22 @@ class PathFollowEnv(gym.Env):
             from mobrob_gym.config import replace_nested
 
             cfg = replace_nested(cfg, expand_shortcuts(overrides))
-        seeds = self.np_random.integers(0, 2**63 - 1, size=5)
+        seeds = self.np_random.integers(0, 2**63 - 1, size=6)
+        if self._episode is not None:
+            self._episode.world.close()  # lets pymunk free the old space (no leak per reset)
         self._episode = ep = build_episode(cfg, seeds, self._cache)
         self._t = 0.0
         self._steps = 0
         self._prev_action = (0.0, 0.0)
         self._kidnap_t = ep.scenario.kidnap_at(ep.scenario_rng)
         self._kidnapped = False
-        self._true_track = PathTracker(ep.path, ep.world.vehicle.pose)
+        self._pose = ep.world.vehicle.pose
+        self._true_track = PathTracker(ep.path, self._pose)
         est = ep.localiser.estimate()
         self._est_track = PathTracker(ep.path, est.pose)
         self._speed = 0.0
         self._yaw_rate = 0.0
-        readings = ep.sensors.read(0.0, self.control_dt, ep.world.vehicle.pose, 0.0, ep.sensor_rng)
+        readings = ep.sensors.read(0.0, self.control_dt, self._pose, 0.0, ep.sensor_rng)
         ep.localiser.update(readings)
         self._estimate = ep.localiser.estimate()
         self._readings = readings
@@ -189,13 +199,19 @@ class PathFollowEnv(gym.Env):
     def step(self, action):
         if self._episode is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (2,):
-            raise ValueError(f"action must have 2 values (speed, turn), got shape {a.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError(f"action must be finite, got {a.tolist()} (NaN or inf)")
-        a0 = min(max(float(a[0]), -1.0), 1.0)
-        a1 = min(max(float(a[1]), -1.0), 1.0)
+        if type(action) is np.ndarray and action.shape == (2,):  # the usual case, no copies
+            a0 = float(action[0])
+            a1 = float(action[1])
+        else:
+            a = np.asarray(action, dtype=np.float64).reshape(-1)
+            if a.shape != (2,):
+                raise ValueError(f"action must have 2 values (speed, turn), got shape {a.shape}")
+            a0 = float(a[0])
+            a1 = float(a[1])
+        if not (math.isfinite(a0) and math.isfinite(a1)):
+            raise ValueError(f"action must be finite, got {[a0, a1]} (NaN or inf)")
+        a0 = -1.0 if a0 < -1.0 else (1.0 if a0 > 1.0 else a0)
+        a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
         ep = self._episode
         vehicle = ep.world.vehicle
         vehicle.set_command(*vehicle.command_from_action((a0, a1)))
@@ -207,18 +223,17 @@ class PathFollowEnv(gym.Env):
         collision = bool(ep.world.collided)
 
         increments = vehicle.read_increments()
-        delta = vehicle.odometry.propagate(np.zeros(3), increments)
+        delta = vehicle.odometry.propagate(_ORIGIN, increments)
         self._speed = float(delta[0]) / self.control_dt
         self._yaw_rate = float(delta[2]) / self.control_dt
         ep.localiser.predict(increments)
-        readings = ep.sensors.read(
-            self._t, self.control_dt, vehicle.pose, vehicle.yaw_rate, ep.sensor_rng
-        )
+        self._pose = pose = vehicle.pose  # the true pose, once per step
+        readings = ep.sensors.read(self._t, self.control_dt, pose, vehicle.yaw_rate, ep.sensor_rng)
         ep.localiser.update(readings)
         self._readings = readings
         self._estimate = est = ep.localiser.estimate()
 
-        progress_delta = self._true_track.update(vehicle.pose)
+        progress_delta = self._true_track.update(pose)
         if est.valid:
             self._est_track.update(est.pose)
         cfg = self.config
@@ -253,9 +268,7 @@ class PathFollowEnv(gym.Env):
         """Remember the true and estimated positions (only when rendering; last 2000)."""
         if self.render_mode is None:
             return
-        for trail, pose in zip(
-            self._trails, (self._episode.world.vehicle.pose, self._estimate.pose), strict=True
-        ):
+        for trail, pose in zip(self._trails, (self._pose, self._estimate.pose), strict=True):
             trail.append((float(pose[0]), float(pose[1])))
             if len(trail) > 2000:
                 del trail[0]
@@ -271,60 +284,73 @@ class PathFollowEnv(gym.Env):
         x, y = path.point_at(s_new)
         heading = float(path.heading_at(s_new))
         ep.world.teleport((float(x), float(y), heading))
+        self._pose = ep.world.vehicle.pose
         self._true_track = PathTracker(
-            path, ep.world.vehicle.pose, s_hint=s_new, progress=self._true_track.progress
+            path, self._pose, s_hint=s_new, progress=self._true_track.progress
         )
         self._kidnapped = True
 
     def _observation(self) -> np.ndarray | dict[str, np.ndarray]:
-        """Build the observation from the estimate, the encoders and the previous action only."""
+        """Build the observation from the estimate, the encoders and the previous action only.
+
+        Fills one preallocated float64 vector of physical values in layout order, then
+        scales and clips it (``layout.encode``).
+        """
         ep = self._episode
         layout = self.observation_layout
         c = self.config.observation
         est = self._estimate
         track = self._est_track
         path = ep.path
-        x, y, th = (float(v) for v in est.pose)
+        pose = est.pose
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
         cos_t, sin_t = math.cos(th), math.sin(th)
-        s_ahead = track.s + c.spacing * np.arange(1, c.n_ahead + 1)
+        k = c.n_ahead
+        s_ahead = self._ahead_offsets + track.s
         if path.closed:
             s_ahead %= path.length
         pts = path.point_at(s_ahead)
-        dx, dy = pts[:, 0] - x, pts[:, 1] - y
-        ahead = np.empty((c.n_ahead, 2))
-        ahead[:, 0] = cos_t * dx + sin_t * dy
-        ahead[:, 1] = -sin_t * dx + cos_t * dy
+        vals = self._obs_buf
+        dx = pts[:, 0] - x
+        dy = pts[:, 1] - y
+        ahead = vals[: 2 * k].reshape(k, 2)
+        np.multiply(dx, cos_t, out=ahead[:, 0])
+        ahead[:, 0] += sin_t * dy
+        np.multiply(dy, cos_t, out=ahead[:, 1])
+        ahead[:, 1] -= sin_t * dx
         vi = path.next_vertex_index(track.s)
         verts = path.vertices
-        vx, vy = verts[vi, 0] - x, verts[vi, 1] - y
+        vx, vy = float(verts[vi, 0]) - x, float(verts[vi, 1]) - y
         if vi + 1 < len(verts):
-            seg = verts[vi + 1] - verts[vi]
-            seg_heading = math.atan2(seg[1], seg[0])
+            seg_heading = math.atan2(
+                float(verts[vi + 1, 1] - verts[vi, 1]), float(verts[vi + 1, 0] - verts[vi, 0])
+            )
         else:
             seg_heading = float(path.heading_at(path.length))
         cov = est.cov
-        std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
         remaining = max(path.length - track.progress, 0.0)
-        parts = [
-            ahead.reshape(-1),
-            [cos_t * vx + sin_t * vy, -sin_t * vx + cos_t * vy],
-            [wrap_angle(seg_heading - th)],
-            [track.offset],
-            [track.heading_error],
-            [self._speed],
-            [self._yaw_rate],
-            [ep.world.vehicle.steering_angle],
-            [remaining],
-            std,
-            [est.ess_fraction],
-            self._prev_action,
-        ]
+        i = 2 * k
+        vals[i : i + 15] = (
+            cos_t * vx + sin_t * vy,
+            -sin_t * vx + cos_t * vy,
+            wrap_angle(seg_heading - th),
+            track.offset,
+            track.heading_error,
+            self._speed,
+            self._yaw_rate,
+            ep.world.vehicle.steering_angle,
+            remaining,
+            math.sqrt(max(float(cov[0, 0]), 0.0)),
+            math.sqrt(max(float(cov[1, 1]), 0.0)),
+            math.sqrt(max(float(cov[2, 2]), 0.0)),
+            est.ess_fraction,
+            self._prev_action[0],
+            self._prev_action[1],
+        )
         if c.include_scan:
             ranges = self._readings.ranges
-            parts.append(ranges if ranges is not None else np.zeros(layout.fields["scan"].size))
-        obs = layout.encode(
-            np.concatenate([np.asarray(p, dtype=np.float64).reshape(-1) for p in parts])
-        )
+            vals[i + 15 :] = ranges if ranges is not None else 0.0
+        obs = layout.encode(vals)
         if c.mode == "dict":
             return layout.to_dict_obs(obs)
         return obs
@@ -338,15 +364,16 @@ class PathFollowEnv(gym.Env):
         lost_belief: bool = False,
         off_track: bool = False,
     ) -> dict[str, Any]:
-        vehicle = self._episode.world.vehicle
-        true_pose = np.array(vehicle.pose, dtype=np.float64)
+        true_pose = self._pose.copy()
         est_pose = np.array(self._estimate.pose, dtype=np.float64)
         true = self._true_track
         return {
             "is_success": bool(success),
             "true_pose": true_pose,
             "estimated_pose": est_pose,
-            "localisation_error": float(math.hypot(*(true_pose[:2] - est_pose[:2]))),
+            "localisation_error": math.hypot(
+                float(true_pose[0] - est_pose[0]), float(true_pose[1] - est_pose[1])
+            ),
             "cross_track_error": float(true.offset),
             "heading_error": float(true.heading_error),
             "progress": float(min(max(true.progress / self._episode.path.length, 0.0), 1.0)),
@@ -381,6 +408,8 @@ class PathFollowEnv(gym.Env):
         return self._renderer.draw(make_scene(self))
 
     def close(self):
+        if self._episode is not None:
+            self._episode.world.close()
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

@@ -42,7 +42,7 @@ class RewardConfig:
     """Reward weights (all >= 0; the sign is part of each term's definition)."""
 
     w_progress: float = 10.0  # per metre of true progress along the path [1/m]
-    w_cross_track: float = 2.0  # per squared metre of cross-track error [1/m^2]
+    w_cross_track: float = 20.0  # per squared metre of cross-track error [1/m^2]
     w_heading: float = 0.1  # per squared radian of heading error [1/rad^2]
     w_effort: float = 0.01  # per squared unit of action [-]
     w_jerk: float = 0.05  # per squared unit of action change [-]

@@ -35,7 +35,7 @@ from mobrob_gym.localisation.config import (
 from mobrob_gym.localisation.dead_reckoning import DeadReckoning
 from mobrob_gym.localisation.ekf import ExtendedKalmanFilter
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
-from mobrob_gym.localisation.mcl import MonteCarloLocaliser
+from mobrob_gym.localisation.mcl import MonteCarloLocaliser, field_key, likelihood_field_for
 from mobrob_gym.localisation.oracle import OracleLocaliser
 from mobrob_gym.localisation.resampling import (
     RESAMPLERS,
@@ -65,6 +65,8 @@ __all__ = [
     "OracleLocaliser",
     "SensorModelConfig",
     "effective_sample_size",
+    "field_key",
+    "likelihood_field_for",
     "make_localiser",
     "multinomial_resample",
     "residual_resample",
@@ -80,6 +82,8 @@ def make_localiser(
     scanner: Any = None,
     config: LocaliserConfig | Mapping[str, Any] | None = None,
     rng: np.random.Generator | None = None,
+    *,
+    cache: dict[Any, Any] | None = None,
 ) -> Localiser:
     """Build the localiser ``name`` (None: ``config.name``) with its sub-config from ``config``.
 
@@ -88,6 +92,8 @@ def make_localiser(
     for global mode; EKF/MCL: landmarks for beacons; odometry/EKF: bounds for global mode);
     ``scanner``: a ``RangeScanner`` or None (MCL only); ``rng``: the Generator every random
     draw comes from (required by MCL). A mapping ``config`` is read with ``from_mapping``.
+    ``cache``: MCL only (the others ignore it), a dict kept by the caller across localisers
+    of the same map, where MCL keeps its likelihood field and free-space sampler (built once).
     """
     cfg = from_mapping(LocaliserConfig, config, where="localiser")
     name = cfg.name if name is None else name
@@ -99,4 +105,4 @@ def make_localiser(
         return DeadReckoning(odometry_model, map, cfg.odometry)
     if name == "ekf":
         return ExtendedKalmanFilter(odometry_model, map, cfg.ekf)
-    return MonteCarloLocaliser(odometry_model, map, scanner, cfg.mcl, rng)
+    return MonteCarloLocaliser(odometry_model, map, scanner, cfg.mcl, rng, cache=cache)

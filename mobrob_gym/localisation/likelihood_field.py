@@ -8,7 +8,12 @@ every beam end point of a particle inside the bounds falls on the grid). Constru
 2. ``scipy.ndimage.distance_transform_edt`` finds, for every cell, the nearest wall cell;
 3. the distance stored for a cell is the exact distance from its centre to the nearest of
    the wall segments owning the nearest wall cells of it and its 8 neighbours (exact at
-   almost every cell; off by at most about a cell near wall junctions);
+   almost every cell; off by at most about a cell near wall junctions), **capped** at
+   ``far_distance`` [m]: beyond it the Gaussian term is below ``1e-13`` of the ``z_rand``
+   floor, so the table holds the floor there to float32 precision whatever the distance.
+   Steps 1-3 run only on the sub-grid around the walls that reaches ``far_distance`` (plus
+   two cells) beyond them; the rest of the grid (most of the ``max_range`` margin) is the
+   cap. That keeps a field of a 10 m map at 5 cm cells to a few milliseconds;
 4. a flat float32 table holds, per cell, the log of a robust mixture (Thrun et al.,
    *Probabilistic Robotics*, ch. 6.4; ROS AMCL's ``likelihood_field`` model)::
 
@@ -58,8 +63,11 @@ class LikelihoodField:
 
     Attributes: ``resolution`` [m], ``origin`` (x0, y0) [m] of the grid's lower-left corner,
     ``shape`` (ny, nx), ``distance`` (ny, nx) float64 [m] (cell-centre distance to the nearest
-    wall), ``log_table`` flat float32 (ny * nx,) [log(1/m)], index ``iy * nx + ix``,
-    ``log_floor`` the table value far from every wall.
+    wall, capped at ``far_distance``; inf everywhere without walls), ``log_table`` flat
+    float32 (ny * nx,) [log(1/m)], index ``iy * nx + ix``,
+    ``log_floor`` the table value far from every wall, ``far_distance`` [m] the cap on the
+    stored distances (see the module docstring), ``key`` a hashable summary of the walls,
+    bounds and parameters (two fields with equal keys are equal).
     """
 
     def __init__(
@@ -103,9 +111,32 @@ class LikelihoodField:
             )
         self.shape = (ny, nx)
         self.walls = _as_walls(walls)
-        self.distance = self._distance_grid()
-        self.log_table = self._log_likelihood(self.distance).astype(np.float32).ravel()
+        self.key = self.make_key(
+            self.walls, self.bounds, self.max_range, res, self.margin, self.sigma_hit,
+            self.z_hit, self.z_rand, self.beam_exponent,
+        )  # fmt: skip
+        self.far_distance = self._far_distance()
+        self.distance, (iy0, iy1, ix0, ix1) = self._distance_grid()
+        table = np.full((ny, nx), self._log_likelihood(self.far_distance), dtype=np.float32)
+        table[iy0:iy1, ix0:ix1] = self._log_likelihood(self.distance[iy0:iy1, ix0:ix1])
+        self.log_table = table.ravel()
         self.log_floor = float(self._log_likelihood(np.array([np.inf]))[0])
+
+    @staticmethod
+    def make_key(walls: np.ndarray, bounds, max_range, resolution, margin, *params) -> tuple:
+        """The :attr:`key` of a field built from these arguments (``margin`` None: default)."""
+        w = _as_walls(walls)
+        if margin is None:
+            margin = float(max_range) + 2.0 * float(resolution)
+        head = (w.shape, w.tobytes(), tuple(float(b) for b in bounds), float(max_range))
+        return (*head, float(resolution), float(margin), *(float(p) for p in params))
+
+    def _far_distance(self) -> float:
+        """Distance [m] beyond which ``z_hit * N(d)`` < 1e-13 of the floor ``z_rand/max_range``."""
+        s = self.sigma_hit
+        peak = self.z_hit / (s * math.sqrt(2.0 * math.pi))
+        ratio = peak / (1e-13 * self.z_rand / self.max_range)
+        return s * math.sqrt(2.0 * math.log(ratio)) if ratio > 1.0 else 0.0
 
     # -- construction -----------------------------------------------------------------------
     def _cell_centres(self) -> tuple[np.ndarray, np.ndarray]:
@@ -114,13 +145,26 @@ class LikelihoodField:
         res = self.resolution
         return x0 + (np.arange(nx) + 0.5) * res, y0 + (np.arange(ny) + 0.5) * res
 
-    def _distance_grid(self) -> np.ndarray:
+    def _distance_grid(self) -> tuple[np.ndarray, tuple[int, int, int, int]]:
+        """Capped distances (ny, nx) and the sub-grid (iy0, iy1, ix0, ix1) they were computed on."""
         ny, nx = self.shape
         walls = self.walls
-        if walls.shape[0] == 0:
-            return np.full((ny, nx), np.inf)
+        cap = self.far_distance
         res = self.resolution
         x0, y0 = self.origin
+        if walls.shape[0] == 0:
+            return np.full((ny, nx), np.inf), (0, 0, 0, 0)
+        # the sub-grid: the walls' bounding box plus the cap and two cells on every side
+        reach = cap + 2.0 * res
+        ix0 = max(0, math.floor((walls[:, 0::2].min() - reach - x0) / res))
+        ix1 = min(nx, math.ceil((walls[:, 0::2].max() + reach - x0) / res) + 1)
+        iy0 = max(0, math.floor((walls[:, 1::2].min() - reach - y0) / res))
+        iy1 = min(ny, math.ceil((walls[:, 1::2].max() + reach - y0) / res) + 1)
+        dist = np.full((ny, nx), cap)
+        if ix1 <= ix0 or iy1 <= iy0:
+            return dist, (0, 0, 0, 0)
+        sny, snx = iy1 - iy0, ix1 - ix0
+        sx0, sy0 = x0 + ix0 * res, y0 + iy0 * res
         lengths = np.hypot(walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1])
         n_pts = np.ceil(lengths / (0.25 * res)).astype(np.int64) + 1
         wall_id = np.repeat(np.arange(walls.shape[0]), n_pts)
@@ -129,30 +173,40 @@ class LikelihoodField:
         t = step / np.maximum(n_pts[wall_id] - 1, 1)
         px = walls[wall_id, 0] + t * (walls[wall_id, 2] - walls[wall_id, 0])
         py = walls[wall_id, 1] + t * (walls[wall_id, 3] - walls[wall_id, 1])
-        ix = np.floor((px - x0) / res).astype(np.int64)
-        iy = np.floor((py - y0) / res).astype(np.int64)
-        on_grid = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        ix = np.floor((px - sx0) / res).astype(np.int64)
+        iy = np.floor((py - sy0) / res).astype(np.int64)
+        on_grid = (ix >= 0) & (ix < snx) & (iy >= 0) & (iy < sny)
         if not np.any(on_grid):
-            return np.full((ny, nx), np.inf)
-        owner = np.full((ny, nx), -1, dtype=np.int64)
+            return dist, (0, 0, 0, 0)
+        owner = np.full((sny, snx), -1, dtype=np.int64)
         owner[iy[on_grid], ix[on_grid]] = wall_id[on_grid]
-        _, (near_y, near_x) = ndimage.distance_transform_edt(owner < 0, return_indices=True)
-        near_wall = owner[near_y, near_x]
-        cx, cy = self._cell_centres()
-        gx, gy = np.meshgrid(cx, cy)
-        centres = np.column_stack([gx.ravel(), gy.ravel()])
-        dist = point_segment_distance(centres, walls[near_wall.ravel()])
+        edt, (near_y, near_x) = ndimage.distance_transform_edt(owner < 0, return_indices=True)
+        near_wall = owner[near_y, near_x].ravel()
+        # exact distances only where they can fall below the cap (the nearest wall cell's
+        # centre is within half a cell diagonal of the true nearest wall point's cell)
+        near = np.flatnonzero(edt.ravel() * res <= reach)
+        cx = sx0 + (np.arange(snx) + 0.5) * res
+        cy = sy0 + (np.arange(sny) + 0.5) * res
+        centres = np.column_stack([cx[near % snx], cy[near // snx]])
+        d = point_segment_distance(centres, walls[near_wall[near]])
         # where a neighbour's nearest wall differs (Voronoi borders, wall junctions sharing a
         # cell), that wall may be nearer: take the minimum over the 3 x 3 neighbours' walls
-        padded = np.pad(near_wall, 1, mode="edge")
+        padded = np.pad(near_wall.reshape(sny, snx), 1, mode="edge")
+        own = near_wall[near]
+        niy, nix = near // snx, near % snx
         for dy in range(3):
             for dx in range(3):
-                cand = padded[dy : dy + ny, dx : dx + nx].ravel()
-                idx = np.flatnonzero(cand != near_wall.ravel())
+                if dy == 1 and dx == 1:
+                    continue
+                cand = padded[niy + dy, nix + dx]
+                idx = np.flatnonzero(cand != own)
                 if idx.size:
-                    d = point_segment_distance(centres[idx], walls[cand[idx]])
-                    dist[idx] = np.minimum(dist[idx], d)
-        return dist.reshape(ny, nx)
+                    alt = point_segment_distance(centres[idx], walls[cand[idx]])
+                    d[idx] = np.minimum(d[idx], alt)
+        sub = np.full(sny * snx, cap)
+        sub[near] = np.minimum(d, cap)
+        dist[iy0:iy1, ix0:ix1] = sub.reshape(sny, snx)
+        return dist, (iy0, iy1, ix0, ix1)
 
     def _log_likelihood(self, d: np.ndarray) -> np.ndarray:
         s = self.sigma_hit
@@ -170,7 +224,8 @@ class LikelihoodField:
         return iy.astype(np.int64) * nx + ix.astype(np.int64)
 
     def distance_at(self, points: np.ndarray) -> np.ndarray:
-        """Distance [m] to the nearest wall at points ``(M, 2)`` (cell lookup, clamped)."""
+        """Distance [m] to the nearest wall, capped at ``far_distance``, at points ``(M, 2)``
+        (cell lookup, clamped onto the grid)."""
         return self.distance.ravel()[self.cell_index(points)]
 
     def log_likelihood_at(self, points: np.ndarray) -> np.ndarray:

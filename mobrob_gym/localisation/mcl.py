@@ -59,14 +59,40 @@ from mobrob_gym.localisation.base import (
 )
 from mobrob_gym.localisation.belief import summarise
 from mobrob_gym.localisation.config import MclConfig
+from mobrob_gym.localisation.free_space import FreeSpaceSampler, supports_fast_sampling
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
-from mobrob_gym.localisation.resampling import get_resampler
+from mobrob_gym.localisation.resampling import get_resampler, systematic_resample_trusted
 from mobrob_gym.localisation.scan_model import ScanLikelihood
 
-__all__ = ["MonteCarloLocaliser"]
+__all__ = ["MonteCarloLocaliser", "field_key", "likelihood_field_for"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
+
+
+def likelihood_field_for(map: Any, max_range: float, config: MclConfig) -> LikelihoodField:
+    """The likelihood field MCL builds for ``map`` (walls, bounds), a scanner of ``max_range``
+    [m] and ``config.scan``; build once and hand it to several localisers of the same map."""
+    s = config.scan
+    return LikelihoodField(
+        map.walls,
+        map.bounds,
+        max_range=float(max_range),
+        resolution=s.resolution,
+        sigma_hit=s.sigma_hit,
+        z_hit=s.z_hit,
+        z_rand=s.z_rand,
+        beam_exponent=s.beam_exponent,
+    )
+
+
+def field_key(map: Any, max_range: float, config: MclConfig) -> tuple:
+    """The ``key`` of :func:`likelihood_field_for`'s field (to cache fields by)."""
+    s = config.scan
+    return LikelihoodField.make_key(
+        map.walls, map.bounds, float(max_range), s.resolution, None, s.sigma_hit, s.z_hit,
+        s.z_rand, s.beam_exponent,
+    )  # fmt: skip
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -83,6 +109,16 @@ class MonteCarloLocaliser(Localiser):
     ``config.max_range``. Exposes ``particles`` (N, 3), ``weights`` (N,), ``ess``,
     ``n_particles``, ``field`` (the likelihood field or None) and counters ``n_resamples``,
     ``last_injected``, ``total_injected``.
+
+    ``field``: a prebuilt :class:`LikelihoodField` of this ``map`` to reuse (building one costs
+    milliseconds; the env caches them per map); it must match ``config.scan`` and the scanner's
+    ``max_range``, else ``ValueError``. :func:`likelihood_field_for` builds the matching one.
+    ``cache``: a dict the caller keeps across localisers of the same map (the env keeps one
+    per named track): the field and the free-space sampler are looked up there by content
+    keys and stored there when built.
+    Free-space draws (global mode, injection) of a stock ``Map`` go through
+    :class:`~mobrob_gym.localisation.free_space.FreeSpaceSampler`: the same points as
+    ``map.free_space_sample``, faster.
     """
 
     name = "mcl"
@@ -94,6 +130,8 @@ class MonteCarloLocaliser(Localiser):
         scanner: Any = None,
         config: MclConfig | None = None,
         rng: np.random.Generator | None = None,
+        field: LikelihoodField | None = None,
+        cache: dict[Any, Any] | None = None,
     ) -> None:
         if not isinstance(rng, np.random.Generator):
             raise TypeError("mcl needs a numpy.random.Generator (rng=np.random.default_rng(seed))")
@@ -115,23 +153,38 @@ class MonteCarloLocaliser(Localiser):
             if map is None:
                 raise ValueError("mcl with a range scanner needs a map (walls and bounds)")
             max_range = float(scanner.config.max_range)
-            s = cfg.scan
-            self.field = LikelihoodField(
-                map.walls,
-                map.bounds,
-                max_range=max_range,
-                resolution=s.resolution,
-                sigma_hit=s.sigma_hit,
-                z_hit=s.z_hit,
-                z_rand=s.z_rand,
-                beam_exponent=s.beam_exponent,
-            )
+            key = ("mcl_field", field_key(map, max_range, cfg))
+            if field is None and cache is not None:
+                field = cache.get(key)
+            if field is None:
+                field = likelihood_field_for(map, max_range, cfg)
+                if cache is not None:
+                    cache[key] = field
+            elif field_key(map, max_range, cfg) != field.key:
+                raise ValueError(
+                    "mcl: the prebuilt likelihood field does not match this map, the scanner's "
+                    "max_range or config.scan; build it with likelihood_field_for(map, "
+                    "max_range, config)"
+                )
+            self.field = field
             cap = max(cfg.n_particles, cfg.n_max if cfg.kld else 0)
             self._scan = ScanLikelihood(
-                self.field, scanner.beam_angles, max_range, s.max_beams, capacity=cap
+                self.field, scanner.beam_angles, max_range, cfg.scan.max_beams, capacity=cap
             )
         lm = None if map is None else getattr(map, "landmarks", None)
         self._landmarks = np.zeros((0, 2)) if lm is None else np.asarray(lm, float).reshape(-1, 2)
+        self._sampler: FreeSpaceSampler | None = None
+        if map is not None and supports_fast_sampling(map):
+            skey = ("mcl_free_space", map.walls.tobytes(), map.bounds, map.region and
+                    np.concatenate(map.region).tobytes(), cfg.free_space_clearance)  # fmt: skip
+            if cache is not None:
+                self._sampler = cache.get(skey)
+            if self._sampler is None:
+                self._sampler = FreeSpaceSampler(map, cfg.free_space_clearance)
+                if cache is not None:
+                    cache[skey] = self._sampler
+        self._fast_resample = cfg.resampler == "systematic"
+        self._k_range = range(self._k)
         self._p: np.ndarray | None = None
         self._logw = np.zeros(0)
         self._w = np.zeros(0)
@@ -198,7 +251,10 @@ class MonteCarloLocaliser(Localiser):
             raise ValueError("mcl: global mode and recovery need a map with free space")
         clearance = self.config.free_space_clearance
         try:
-            xy = np.asarray(self.map.free_space_sample(self.rng, n, clearance), dtype=np.float64)
+            if self._sampler is not None:
+                xy = self._sampler.sample(self.rng, n)
+            else:
+                xy = np.asarray(self.map.free_space_sample(self.rng, n, clearance), np.float64)
         except ValueError as err:
             raise ValueError(
                 f"mcl: cannot draw {n} poses in the map's free space (clearance "
@@ -236,7 +292,7 @@ class MonteCarloLocaliser(Localiser):
         """Resample if due (see :meth:`resample_if_due`), then move every particle (noised)."""
         self._require()
         u = np.asarray(increments, dtype=np.float64)
-        if u.shape != (self._k,) or not np.all(np.isfinite(u)):
+        if u.shape != (self._k,) or not math.isfinite(float(u.sum())):
             raise ValueError(
                 f"increments must be finite with shape ({self._k},) "
                 f"{tuple(self.model.increment_names)}, got {increments!r}"
@@ -278,6 +334,8 @@ class MonteCarloLocaliser(Localiser):
                 bin_xy=cfg.kld_bin_xy,
                 bin_theta=cfg.kld_bin_theta,
             )
+        elif self._fast_resample:  # the weights are finite and normalised: skip the checks
+            idx = systematic_resample_trusted(self._w, self.rng)
         else:
             idx = self._resampler(self._w, self.rng)
         new = self._p[idx]

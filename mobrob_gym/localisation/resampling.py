@@ -31,6 +31,7 @@ __all__ = [
     "residual_resample",
     "stratified_resample",
     "systematic_resample",
+    "systematic_resample_trusted",
 ]
 
 Resampler = Callable[..., np.ndarray]
@@ -86,6 +87,15 @@ def systematic_resample(
     n = _count(w, n)
     positions = (rng.random() + np.arange(n)) / n
     return _pick(w, positions)
+
+
+def systematic_resample_trusted(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """:func:`systematic_resample` without the input checks, for weights known to be finite,
+    non-negative, with a positive sum (a particle filter's own normalised weights): the same
+    indexes from the same draws, a few microseconds cheaper."""
+    n = weights.size
+    positions = (rng.random() + np.arange(n)) / n
+    return _pick(weights / weights.sum(), positions)
 
 
 def stratified_resample(

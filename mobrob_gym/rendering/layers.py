@@ -297,7 +297,9 @@ def draw_particles(
     steps = np.arange(2.0, tick_px + 1.0)
     ticks = xy[:, None, :] + steps[None, :, None] * heading[:, None, :]
     pts = np.concatenate([ticks.reshape(-1, 2), dots.reshape(-1, 2)], axis=0)
-    alphas = np.concatenate([np.repeat(0.6 * alpha, len(steps)), np.repeat(alpha, len(_DOT_OFFSETS))])
+    alphas = np.concatenate(
+        [np.repeat(0.6 * alpha, len(steps)), np.repeat(alpha, len(_DOT_OFFSETS))]
+    )
     blend_pixels(surface, pts, COLOURS["particle"], alphas)
 
 

@@ -48,16 +48,34 @@ __all__ = [
 ArrayLike = np.ndarray | float
 
 
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+
+
 def _advance(poses: np.ndarray, d_forward: ArrayLike, d_theta: ArrayLike) -> np.ndarray:
-    """Seed update: theta += d_theta; then x, y += d_forward * (cos, sin)(new theta)."""
-    p = np.asarray(poses, dtype=float)
+    """Seed update: theta += d_theta; then x, y += d_forward * (cos, sin)(new theta).
+
+    Hot path of MCL (N = 300 particles every step): no broadcasting helpers when the
+    increments match the poses, the heading wrapped in place (``wrap_angle``'s arithmetic).
+    """
+    p = poses if type(poses) is np.ndarray and poses.dtype == np.float64 else None
+    if p is None:
+        p = np.asarray(poses, dtype=float)
     if p.shape[-1] != 3 or p.ndim not in (1, 2):
         raise ValueError(f"poses must have shape (3,) or (N, 3) [m, m, rad], got {p.shape}")
     theta = p[..., 2] + d_theta
-    out = np.empty(np.broadcast_shapes(p.shape, (*np.shape(theta), 3)), dtype=float)
+    lead = theta.shape
+    shape = p.shape if lead == p.shape[:-1] else np.broadcast_shapes(p.shape, (*lead, 3))
+    out = np.empty(shape, dtype=float)
     out[..., 0] = p[..., 0] + d_forward * np.cos(theta)
     out[..., 1] = p[..., 1] + d_forward * np.sin(theta)
-    out[..., 2] = wrap_angle(theta)
+    if theta.ndim:
+        theta += _PI
+        np.remainder(theta, _TWO_PI, out=theta)
+        theta -= _PI
+        out[..., 2] = theta
+    else:
+        out[..., 2] = wrap_angle(theta)
     return out
 
 
@@ -176,8 +194,10 @@ class OdometryModel:
 
     def propagate(self, poses: np.ndarray, increments: np.ndarray) -> np.ndarray:
         """New poses from ``poses`` (3,) | (N, 3) and ``increments`` (k,) | (N, k)."""
-        inc = np.asarray(increments, dtype=float)
-        k = self.n_increments
+        inc = increments
+        if type(inc) is not np.ndarray or inc.dtype != np.float64:
+            inc = np.asarray(increments, dtype=float)
+        k = len(self.increment_names)
         if inc.shape[-1:] != (k,) or inc.ndim > 2:
             raise ValueError(
                 f"{type(self).__name__}.propagate: increments must have shape ({k},) or (N, {k}) "

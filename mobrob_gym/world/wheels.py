@@ -108,6 +108,7 @@ class Wheel:
         "damping",
         "driven",
         "duty",
+        "encoder_radius",
         "gain",
         "i_max",
         "inertia",
@@ -160,7 +161,8 @@ class Wheel:
         self.y = check_finite(f"{name}.y", y, "m")
         self.rx = self.x  # relative to the centre of gravity; set by the vehicle
         self.ry = self.y
-        self.radius = drive.wheel_radius
+        self.radius = drive.wheel_radius  # [m] physical rolling radius (contact)
+        self.encoder_radius = drive.wheel_radius  # [m] radius the odometry assumes (calibrated)
         self.load = 0.0  # [N] static normal load, set by the vehicle
         self.lim = 0.0  # [N s] friction-circle impulse limit of the current substep
         self.ticks_per_rev = drive.ticks_per_rev
@@ -202,6 +204,13 @@ class Wheel:
         self._ticks_speed = 0
         self.pid.reset()
 
+    def set_radius_error(self, error: float) -> None:
+        """Make the physical radius ``encoder_radius * (1 + error)`` [-]; odometry keeps the
+        calibrated one, as a real robot's does."""
+        if not math.isfinite(error) or error <= -0.5:
+            raise ValueError(f"wheel radius error must be finite and > -0.5 [-], got {error!r}")
+        self.radius = self.encoder_radius * (1.0 + error)
+
     def set_angle(self, angle: float) -> None:
         """Set the wheel's heading [rad] in the vehicle frame (steered wheels)."""
         self.angle = angle
@@ -220,9 +229,13 @@ class Wheel:
         return math.floor(self.spin * self.ticks_per_rev / TWO_PI)
 
     def read_distance(self) -> float:
-        """Rolled distance [m] measured by the encoder since the last call."""
+        """Rolled distance [m] measured by the encoder since the last call.
+
+        Converted with ``encoder_radius``, the calibrated radius: when the physical ``radius``
+        differs (tyre wear, tolerances: :meth:`set_radius_error`), odometry drifts.
+        """
         t = self.ticks
-        d = (t - self._ticks_read) * TWO_PI * self.radius / self.ticks_per_rev
+        d = (t - self._ticks_read) * TWO_PI * self.encoder_radius / self.ticks_per_rev
         self._ticks_read = t
         return d
 
@@ -232,7 +245,7 @@ class Wheel:
         t = self.ticks
         measured = (t - self._ticks_speed) * TWO_PI / (self.ticks_per_rev * dt)
         self._ticks_speed = t
-        step = max_accel / self.radius * dt
+        step = max_accel / self.encoder_radius * dt
         sp = self.setpoint
         sp = target if abs(target - sp) <= step else sp + math.copysign(step, target - sp)
         self.setpoint = sp

@@ -9,6 +9,13 @@ step) and ``world.collision_count`` (contacts begun since reset).
 
 Deterministic (same inputs, bit-identical trajectory) and picklable: the collision callbacks
 are module-level functions and their data a small plain object.
+
+Memory: pymunk 7 keeps a space's collision handler alive through a self-referencing cffi
+handle, which leaks the C side of every discarded space (about 10-20 KB per world with a
+corridor map: 50 KB per episode, hundreds of MB over a long training run).
+:meth:`World.close` breaks that reference (the env calls it on the old world at every reset
+and on ``env.close()``); a closed world no longer reports collisions. (Clearing it from a
+``weakref.finalize`` callback was measured not to help: it must happen while the world lives.)
 """
 
 from __future__ import annotations
@@ -93,6 +100,15 @@ def _on_touch(arbiter: pymunk.Arbiter, space: pymunk.Space, log: _ContactLog) ->
     log.touching = True
 
 
+def _release_space(space: pymunk.Space) -> None:
+    """Break pymunk's collision-handler self-reference so the space can be freed."""
+    handlers = getattr(space, "_handlers", None)
+    if isinstance(handlers, dict):
+        for h in handlers.values():
+            h.begin = h.pre_solve = None
+        handlers.clear()
+
+
 def _as_walls(walls: object) -> np.ndarray:
     """(W, 4) float array from an array-like or an object with a ``walls`` attribute."""
     walls = getattr(walls, "walls", walls)
@@ -154,6 +170,11 @@ class World:
         self.time = 0.0  # [s]
         self.collided = False
         self.reset(start_pose)
+
+    def close(self) -> None:
+        """Release pymunk's collision handler so that the space can be freed (see the module
+        docstring). Call it when the world is no longer needed; idempotent."""
+        _release_space(self.space)
 
     @property
     def collision_count(self) -> int:

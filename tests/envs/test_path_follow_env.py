@@ -270,10 +270,40 @@ def test_collision_terminates_and_is_reported():
 
 
 def test_following_the_line_straight_succeeds():
-    env = gym.make("mobrob_gym/PathFollow-v0", track="line", localiser="oracle")
+    # open loop: only a robot with perfectly calibrated wheels drives straight
+    env = gym.make(
+        "mobrob_gym/PathFollow-v0",
+        track="line",
+        localiser="oracle",
+        vehicle={"wheel_radius_error": 0.0},
+    )
     env.reset(seed=0)
     for _ in range(400):
         _, _, terminated, truncated, info = env.step(np.array([0.8, 0.0]))
         if terminated or truncated:
             break
     assert info["is_success"] and info["progress"] == pytest.approx(1.0, abs=0.05)
+
+
+def _dead_reckoning_error(radius_error: float, steps: int = 100) -> float:
+    env = gym.make(
+        "mobrob_gym/PathFollow-v0",
+        track="line",
+        localiser="odometry",
+        vehicle={"wheel_radius_error": radius_error},
+        episode={"corridor_margin": 100.0, "terminate_on_collision": False},
+    )
+    env.reset(seed=2)
+    for _ in range(steps):
+        _, _, terminated, _, info = env.step(np.array([0.5, 0.0]))
+        assert not terminated
+    return info["localisation_error"]
+
+
+def test_wheel_radius_errors_make_dead_reckoning_drift():
+    calibrated = _dead_reckoning_error(0.0)
+    uncalibrated = _dead_reckoning_error(0.02)
+    assert calibrated < 0.1
+    assert uncalibrated > 3.0 * calibrated
+    with pytest.raises(ValueError, match="wheel_radius_error"):
+        gym.make("mobrob_gym/PathFollow-v0", vehicle={"wheel_radius_error": -0.1})

@@ -16,7 +16,9 @@ def test_distance_equals_exact_distance_within_resolution(room: Map) -> None:
     field = LikelihoodField(room.walls, room.bounds, max_range=6.0, resolution=0.05)
     rng = np.random.default_rng(0)
     pts = np.column_stack([rng.uniform(-3, 13, 5000), rng.uniform(-3, 11, 5000)])
-    exact = room.distance_to_walls(pts)
+    cap = field.far_distance
+    assert 1.0 < cap < 3.0  # [m] 8 sigma_hit or so
+    exact = np.minimum(room.distance_to_walls(pts), cap)
     got = field.distance_at(pts)
     # the cell value is exact at the cell centre; a point is within res / sqrt(2) of it
     assert np.max(np.abs(got - exact)) <= 0.05 * math.sqrt(0.5) + 1e-9
@@ -25,8 +27,46 @@ def test_distance_equals_exact_distance_within_resolution(room: Map) -> None:
     cy = field.origin[1] + (np.arange(field.shape[0]) + 0.5) * field.resolution
     gx, gy = np.meshgrid(cx[::7], cy[::7])
     centres = np.column_stack([gx.ravel(), gy.ravel()])
-    err = np.abs(field.distance_at(centres) - room.distance_to_walls(centres))
+    err = np.abs(field.distance_at(centres) - np.minimum(room.distance_to_walls(centres), cap))
     assert err.max() < 1e-9
+
+
+def test_capped_table_equals_the_uncapped_mixture(room: Map) -> None:
+    """Beyond far_distance the table is the floor to float32 precision: capping changes no
+    cell, so the table equals the mixture of the exact (uncapped) distances."""
+    f = LikelihoodField(room.walls, room.bounds, max_range=6.0, resolution=0.1)
+    cx = f.origin[0] + (np.arange(f.shape[1]) + 0.5) * f.resolution
+    cy = f.origin[1] + (np.arange(f.shape[0]) + 0.5) * f.resolution
+    gx, gy = np.meshgrid(cx, cy)
+    d = room.distance_to_walls(np.column_stack([gx.ravel(), gy.ravel()]))
+    assert d.max() > 2 * f.far_distance  # the margin reaches far beyond the cap
+    want = f._log_likelihood(d).astype(np.float32)
+    near_junction = np.abs(f.distance.ravel() - np.minimum(d, f.far_distance)) > 1e-9
+    assert near_junction.mean() < 0.01
+    assert np.array_equal(f.log_table[~near_junction], want[~near_junction])
+
+
+def test_field_key_and_cache_reuse(room: Map, scanner, diff_model) -> None:
+    from mobrob_gym.localisation import (
+        LikelihoodFieldConfig,
+        MclConfig,
+        MonteCarloLocaliser,
+        likelihood_field_for,
+    )
+
+    cfg = MclConfig(n_particles=50)
+    field = likelihood_field_for(room, scanner.max_range, cfg)
+    cache: dict = {}
+    rng = np.random.default_rng(0)
+    a = MonteCarloLocaliser(diff_model, room, scanner, cfg, rng, cache=cache)
+    b = MonteCarloLocaliser(diff_model, room, scanner, cfg, rng, cache=cache)
+    assert a.field is b.field and a.field.key == field.key
+    assert np.array_equal(a.field.log_table, field.log_table)
+    c = MonteCarloLocaliser(diff_model, room, scanner, cfg, rng, field=field)
+    assert c.field is field
+    other = MclConfig(n_particles=50, scan=LikelihoodFieldConfig(sigma_hit=0.3))
+    with pytest.raises(ValueError, match="prebuilt likelihood field"):
+        MonteCarloLocaliser(diff_model, room, scanner, other, rng, field=field)
 
 
 def test_log_table_is_the_robust_mixture(room: Map) -> None:

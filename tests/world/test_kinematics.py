@@ -153,3 +153,31 @@ def test_ackermann_wheel_angles_vectorised():
         i1, o1 = ackermann_wheel_angles(float(dl), 0.32, 0.26)
         assert inner[k] == pytest.approx(i1, abs=1e-15)
         assert outer[k] == pytest.approx(o1, abs=1e-15)
+
+
+def test_wrap_angle_scalar_path_is_bit_identical_to_numpy() -> None:
+    from mobrob_gym.angles import wrap_angle
+
+    rng = np.random.default_rng(0)
+    xs = np.concatenate([rng.uniform(-50, 50, 2000), [np.pi, -np.pi, 0.0, -0.0, 7 * np.pi]])
+    arr = wrap_angle(xs)
+    for x, want in zip(xs, arr, strict=True):
+        got = wrap_angle(float(x))
+        assert type(got) is float and got == want and np.signbit(got) == np.signbit(want)
+        assert wrap_angle(np.float64(x)) == want
+    assert wrap_angle(3) == wrap_angle(3.0) and isinstance(wrap_angle(np.int64(3)), float)
+
+
+def test_propagate_fast_path_matches_the_formula() -> None:
+    rng = np.random.default_rng(1)
+    model = DiffDriveOdometry(0.3)
+    poses = rng.normal(0, 3, (300, 3))
+    inc = rng.normal(0, 0.05, (300, 2))
+    got = model.propagate(poses, inc)
+    theta = poses[:, 2] + (inc[:, 0] - inc[:, 1]) / 0.3
+    fwd = 0.5 * (inc[:, 0] + inc[:, 1])
+    assert np.array_equal(got[:, 0], poses[:, 0] + fwd * np.cos(theta))
+    assert np.array_equal(got[:, 1], poses[:, 1] + fwd * np.sin(theta))
+    assert np.array_equal(got[:, 2], (theta + np.pi) % (2 * np.pi) - np.pi)
+    assert got.base is None or got.base is not poses  # a new array, input untouched
+    assert np.array_equal(model.propagate(poses.tolist(), inc), got)  # lists still work

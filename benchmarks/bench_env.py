@@ -1,0 +1,205 @@
+"""Environment speed: steps per second in one process, for the default config and every
+vehicle x localiser, with and without the cost of resets.
+
+Run::
+
+    .venv/bin/python -m benchmarks.bench_env                 # full table
+    .venv/bin/python -m benchmarks.bench_env --quick         # fewer steps and repeats
+    .venv/bin/python -m benchmarks.bench_env --default-only  # just the default env
+    .venv/bin/python -m benchmarks.bench_env --policy random # random actions (short episodes)
+
+Each configuration runs ``--steps`` control steps per repeat, ``--repeats`` times, in this one
+process, one after the other (a warm-up repeat first). Only the env's own calls are timed
+(``reset`` and ``step``); the policy's time is not counted. Reported per configuration:
+
+- ``steps/s (no resets)``: steps divided by the time spent in ``step`` alone;
+- ``steps/s (with resets)``: steps divided by the time in ``step`` plus ``reset``, episodes
+  as they come (an episode ends on success, collision, leaving the corridor, a lost belief, or
+  the 1000-step time limit), i.e. what a training loop sees;
+- ``reset [ms]`` and the mean episode length [steps].
+
+Every figure is the median over repeats with the spread (min-max). The default policy
+(``follow``) is a simple pure-pursuit controller on the observation (it steers toward the
+path point 1 m ahead), so episodes are typical of a trained policy's; ``random`` samples
+uniform actions (the robot soon leaves the corridor: many resets).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import statistics
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+import mobrob_gym  # noqa: F401  (registers the ids)
+from mobrob_gym.envs.path_follow import PathFollowEnv
+
+VEHICLES = ("differential", "tricycle_front", "tricycle_rear", "ackermann")
+LOCALISERS = ("mcl", "ekf", "odometry", "oracle")
+DEFAULT_ID = "mobrob_gym/PathFollow-v0"
+
+
+def follow_policy(env: PathFollowEnv) -> Callable[[np.ndarray, np.random.Generator], np.ndarray]:
+    """Pure pursuit on the observation: steer toward the path point ~1 m ahead, speed 0.7."""
+    fields = env.observation_layout.fields["path_ahead"]
+    k = min(3, fields.size // 2 - 1)  # the 4th point ahead (1 m at the default spacing)
+    ix = fields.start + 2 * k
+    sign = -1.0 if env.vehicle_spec.kind == "tricycle_rear" else 1.0  # steers the other way
+
+    def act(obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        bearing = math.atan2(float(obs[ix + 1]), float(obs[ix]))
+        turn = sign * min(max(1.5 * bearing, -1.0), 1.0)
+        return np.array([0.7, turn], dtype=np.float32)
+
+    return act
+
+
+def random_policy(env: PathFollowEnv) -> Callable[[np.ndarray, np.random.Generator], np.ndarray]:
+    """Uniform actions in [-1, 1]^2 from the benchmark's own Generator."""
+
+    def act(obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        return rng.uniform(-1.0, 1.0, 2).astype(np.float32)
+
+    return act
+
+
+POLICIES = {"follow": follow_policy, "random": random_policy}
+
+
+@dataclass
+class RunStats:
+    """One repeat: steps, seconds in step() and reset(), resets, episodes finished."""
+
+    steps: int
+    t_step: float  # [s]
+    t_reset: float  # [s]
+    resets: int
+    episodes: int
+
+
+def run_env(env: gym.Env, policy: str, steps: int, seed: int) -> RunStats:
+    """``steps`` env steps with ``policy``, resetting when an episode ends; only env calls timed."""
+    base: PathFollowEnv = env.unwrapped  # type: ignore[assignment]
+    act = POLICIES[policy](base)
+    rng = np.random.default_rng(seed)
+    clock = time.perf_counter
+    t0 = clock()
+    obs, _ = env.reset(seed=seed)
+    t_reset = clock() - t0
+    resets, episodes, t_step = 1, 0, 0.0
+    for _ in range(steps):
+        a = act(obs, rng)
+        t0 = clock()
+        obs, _, terminated, truncated, _ = env.step(a)
+        t_step += clock() - t0
+        if terminated or truncated:
+            episodes += 1
+            t0 = clock()
+            obs, _ = env.reset()
+            t_reset += clock() - t0
+            resets += 1
+    return RunStats(steps, t_step, t_reset, resets, episodes)
+
+
+def measure(
+    make: Callable[[], gym.Env], policy: str, steps: int, repeats: int, seed: int = 0
+) -> dict[str, list[float]]:
+    """Repeat :func:`run_env` (after one short warm-up) and collect the figures per repeat."""
+    env = make()
+    run_env(env, policy, max(50, steps // 10), seed + 1000)  # warm-up (imports, caches)
+    out: dict[str, list[float]] = {"no_resets": [], "with_resets": [], "reset_ms": [], "ep_len": []}
+    for r in range(repeats):
+        s = run_env(env, policy, steps, seed + r)
+        out["no_resets"].append(s.steps / s.t_step)
+        out["with_resets"].append(s.steps / (s.t_step + s.t_reset))
+        out["reset_ms"].append(1e3 * s.t_reset / s.resets)
+        out["ep_len"].append(s.steps / max(s.episodes, 1))
+    env.close()
+    return out
+
+
+def fmt(values: Sequence[float], digits: int = 0) -> str:
+    """``median [min-max]``."""
+    med = statistics.median(values)
+    return f"{med:,.{digits}f} [{min(values):,.{digits}f}-{max(values):,.{digits}f}]"
+
+
+def machine() -> str:
+    """A one-line description of the machine and the versions."""
+    import os
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return (
+        f"{os.cpu_count()} cores, {cpu}; Python {platform.python_version()}, numpy {np.__version__}"
+    )
+
+
+def table(rows: list[tuple[str, dict[str, list[float]]]]) -> str:
+    head = (
+        f"| {'config':<28} | {'steps/s (no resets)':>24} | {'steps/s (with resets)':>24} | "
+        f"{'reset [ms]':>18} | {'episode [steps]':>15} |"
+    )
+    lines = [head, "|" + "|".join("-" * (len(c) + 0) for c in head.split("|")[1:-1]) + "|"]
+    for name, m in rows:
+        lines.append(
+            f"| {name:<28} | {fmt(m['no_resets']):>24} | {fmt(m['with_resets']):>24} | "
+            f"{fmt(m['reset_ms'], 1):>18} | {statistics.median(m['ep_len']):>15.0f} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=None, help="steps per repeat")
+    ap.add_argument("--repeats", type=int, default=None, help="repeats per configuration")
+    ap.add_argument("--quick", action="store_true", help="fewer steps and repeats")
+    ap.add_argument("--default-only", action="store_true", help="only the default env")
+    ap.add_argument("--policy", choices=sorted(POLICIES), default="follow")
+    args = ap.parse_args(argv)
+    steps = args.steps or (1000 if args.quick else 4000)
+    repeats = args.repeats or (3 if args.quick else 5)
+    print(f"bench_env: {machine()}")
+    print(f"policy {args.policy}, {steps} steps x {repeats} repeats; median [min-max]\n")
+    rows = [
+        (
+            "default (diff, mcl 300, 16)",
+            measure(lambda: gym.make(DEFAULT_ID), args.policy, steps, repeats),
+        )
+    ]
+    print(table(rows), flush=True)
+    if args.default_only:
+        return
+    for vehicle in VEHICLES:
+        for loc in LOCALISERS:
+            rows.append(
+                (
+                    f"{vehicle} / {loc}",
+                    measure(
+                        lambda v=vehicle, l=loc: gym.make(DEFAULT_ID, vehicle=v, localiser=l),
+                        args.policy,
+                        steps,
+                        repeats,
+                    ),
+                )
+            )
+            print(f"  {vehicle} / {loc} done", flush=True)
+    print()
+    print(table(rows))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,180 @@
+"""The cost of each part of one env step, as a table (microseconds per step).
+
+Run::
+
+    .venv/bin/python -m benchmarks.bench_step_parts                    # default env
+    .venv/bin/python -m benchmarks.bench_step_parts --vehicle ackermann --localiser ekf
+    .venv/bin/python -m benchmarks.bench_step_parts --steps 2000 --repeats 5
+
+How: the env runs its own ``step`` unchanged; the parts it calls are wrapped (after every
+reset, on the episode's objects) with a timer, so the table always matches what ``step``
+really does. Parts:
+
+- ``physics``: ``world.step_control(k)`` (wheel-speed loops + k substeps of contact + pymunk);
+- ``odometry``: ``vehicle.read_increments()``;
+- ``sensors``: ``sensors.read`` (its ``scanner`` share listed separately);
+- ``loc.predict`` / ``loc.update`` / ``loc.estimate``: the localiser's three phases;
+- ``tracking``: the two path trackers (true and estimated pose projected onto the path);
+- ``observation`` and ``reward``; ``info``: the info dict;
+- ``glue``: what is left of ``step`` (action checks, bookkeeping, the timers' own overhead,
+  about 0.2 us per wrapped call).
+
+Each figure is the median over repeats of the mean per step, with the spread (min-max).
+The policy is the pure-pursuit follower of :mod:`benchmarks.bench_env`; resets are not timed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import mobrob_gym.envs.path_follow as pf
+from benchmarks.bench_env import DEFAULT_ID, follow_policy, machine
+from mobrob_gym.envs.tracking import PathTracker
+
+PARTS = (
+    "physics",
+    "odometry",
+    "sensors",
+    "  of which scanner",
+    "loc.predict",
+    "loc.update",
+    "loc.estimate",
+    "tracking",
+    "observation",
+    "reward",
+    "info",
+    "glue",
+)
+
+
+class Timers:
+    """Accumulated seconds per part name."""
+
+    def __init__(self) -> None:
+        self.total: dict[str, float] = defaultdict(float)
+
+    def wrap(self, name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+        total = self.total
+        clock = time.perf_counter
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            t0 = clock()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                total[name] += clock() - t0
+
+        timed.__wrapped__ = fn  # type: ignore[attr-defined]
+        return timed
+
+
+def _instrument(env: Any, timers: Timers) -> None:
+    """Wrap the parts of the current episode (they are rebuilt at every reset)."""
+    ep = env._episode
+    w = timers.wrap
+    ep.world.step_control = w("physics", ep.world.step_control)
+    veh = ep.world.vehicle
+    veh.read_increments = w("odometry", veh.read_increments)
+    ep.sensors.read = w("sensors", ep.sensors.read)
+    if ep.sensors.scanner is not None:
+        ep.sensors.scanner.scan = w("  of which scanner", ep.sensors.scanner.scan)
+    loc = ep.localiser
+    loc.predict = w("loc.predict", loc.predict)
+    loc.update = w("loc.update", loc.update)
+    loc.estimate = w("loc.estimate", loc.estimate)
+
+
+def measure(make: Callable[[], gym.Env], steps: int, repeats: int, seed: int = 0):
+    """Per repeat: mean microseconds per step of every part, and of the whole step."""
+    env = make()
+    base = env.unwrapped
+    act = follow_policy(base)
+    rng = np.random.default_rng(seed)
+    timers = Timers()
+    saved_reward = pf.compute_reward
+    saved_update = PathTracker.update
+    pf.compute_reward = timers.wrap("reward", saved_reward)
+    PathTracker.update = timers.wrap("tracking", saved_update)  # type: ignore[method-assign]
+    base._observation = timers.wrap("observation", base._observation)
+    base._info = timers.wrap("info", base._info)
+    results: dict[str, list[float]] = defaultdict(list)
+    try:
+        for r in range(repeats + 1):  # the first repeat warms up
+            obs, _ = env.reset(seed=seed + r)
+            _instrument(base, timers)
+            timers.total.clear()
+            t_step = 0.0
+            clock = time.perf_counter
+            for _ in range(steps):
+                a = act(obs, rng)
+                t0 = clock()
+                obs, _, terminated, truncated, _ = env.step(a)
+                t_step += clock() - t0
+                if terminated or truncated:  # the reset's own calls are not counted
+                    tot = dict(timers.total)
+                    obs, _ = env.reset()
+                    _instrument(base, timers)
+                    timers.total.clear()
+                    timers.total.update(tot)
+            if r == 0:
+                continue
+            tot = timers.total
+            parts = sum(v for k, v in tot.items() if not k.startswith(" "))  # scanner: in sensors
+            tot["glue"] = t_step - parts
+            for name in PARTS:
+                results[name].append(1e6 * tot.get(name, 0.0) / steps)
+            results["step"].append(1e6 * t_step / steps)
+    finally:
+        pf.compute_reward = saved_reward
+        PathTracker.update = saved_update  # type: ignore[method-assign]
+        env.close()
+    return results
+
+
+def table(results: dict[str, list[float]]) -> str:
+    step = statistics.median(results["step"])
+    lines = [
+        f"| {'part':<20} | {'us / step':>22} | {'share':>6} |",
+        f"|{'-' * 22}|{'-' * 24}|{'-' * 8}|",
+    ]
+    for name in (*PARTS, "step"):
+        v = results[name]
+        med = statistics.median(v)
+        label = "whole step" if name == "step" else name
+        lines.append(
+            f"| {label:<20} | {med:8.1f} [{min(v):5.1f}-{max(v):6.1f}] | {100 * med / step:5.1f}% |"
+        )
+    lines.append(f"\n{1e6 / step:,.0f} steps/s from the median step")
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--vehicle", default="differential")
+    ap.add_argument("--localiser", default="mcl")
+    ap.add_argument("--steps", type=int, default=2000, help="steps per repeat")
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args(argv)
+    print(f"bench_step_parts: {machine()}")
+    print(
+        f"{args.vehicle} / {args.localiser}: {args.steps} steps x {args.repeats} repeats, "
+        "median [min-max] of the mean per step\n"
+    )
+    res = measure(
+        lambda: gym.make(DEFAULT_ID, vehicle=args.vehicle, localiser=args.localiser),
+        args.steps,
+        args.repeats,
+    )
+    print(table(res))
+
+
+if __name__ == "__main__":
+    main()

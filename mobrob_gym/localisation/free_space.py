@@ -1,0 +1,220 @@
+"""Fast, exact free-space sampling for MCL's global start and augmented-MCL injection.
+
+``Map.free_space_sample(rng, n, clearance)`` draws batches of at least 256 uniform points in the
+map's bounds and keeps the free ones (``Map.is_free``: strictly inside the bounds, inside the
+navigable region, farther than ``clearance`` [m] from every wall). Testing a batch against every
+wall and region edge costs about 1 ms even when one particle is wanted, and augmented MCL injects
+one or two particles at a large share of the control steps.
+
+:class:`FreeSpaceSampler` returns **exactly** what ``map.free_space_sample`` returns (same draws
+from the same Generator, same points, same errors): it repeats that method's rejection loop and
+answers ``is_free`` from a coarse grid of square cells (side ``cell`` [m]) classified once, from
+exact distances at the cell centres ``q`` (half-diagonal ``r``):
+
+- *free* when ``d_wall(q) - r > clearance`` and no region edge is within ``r`` of ``q`` and
+  ``q`` is in the region (then every point of the cell is free: distances change by at most
+  ``r`` inside the cell, and the even-odd parity cannot change without crossing an edge);
+- *blocked* when ``d_wall(q) + r <= clearance``, or no region edge is within ``r`` and ``q`` is
+  outside the region;
+- otherwise *unknown*: those points (near a wall or an edge) get the exact test, with the very
+  arithmetic of ``Map.is_free`` (``point_segment_distance`` and the even-odd crossing rule of
+  ``mobrob_gym.world.maps``) on constants precomputed once, so the answer is bit-identical.
+
+The bounds and finiteness are tested exactly per point. A safety margin of ``1e-9`` [m] on every
+comparison keeps round-off from misclassifying a cell. The grid is built lazily on the first
+draw (a few milliseconds), once per (map, clearance).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["FreeSpaceSampler", "supports_fast_sampling"]
+
+_FREE, _BLOCKED, _UNKNOWN = 1, 0, 2
+_EPS = 1e-9  # [m] round-off margin on every classification
+_MAX_CELLS = 400_000  # grid size cap [-]; the cell grows for very large maps
+
+
+def supports_fast_sampling(map: Any) -> bool:
+    """Whether ``map`` is a :class:`mobrob_gym.world.maps.Map` using the stock sampler."""
+    from mobrob_gym.world.maps import Map
+
+    return (
+        isinstance(map, Map)
+        and type(map).free_space_sample is Map.free_space_sample
+        and (type(map).is_free is Map.is_free)
+    )
+
+
+def _ring_edges(region: Any) -> np.ndarray:
+    rings = [np.asarray(r, dtype=np.float64) for r in region]
+    if not rings:
+        return np.zeros((0, 4))
+    return np.concatenate([np.hstack((r, np.roll(r, -1, axis=0))) for r in rings])
+
+
+class FreeSpaceSampler:
+    """``sample(rng, n)`` == ``map.free_space_sample(rng, n, clearance)``, faster (module doc).
+
+    Args:
+        map: a :class:`mobrob_gym.world.maps.Map` (see :func:`supports_fast_sampling`).
+        clearance: [m] the free-space clearance from the walls.
+        cell: [m] side of the classification grid's cells.
+    """
+
+    def __init__(self, map: Any, clearance: float = 0.0, cell: float = 0.4) -> None:
+        self.map = map
+        self.clearance = float(clearance)
+        xmin, ymin, xmax, ymax = (float(b) for b in map.bounds)
+        area = (xmax - xmin) * (ymax - ymin)
+        self.cell = max(float(cell), math.sqrt(area / _MAX_CELLS))
+        self._grid: np.ndarray | None = None
+        walls = np.asarray(map.walls, dtype=np.float64).reshape(-1, 4)
+        ax, ay = walls[:, 0], walls[:, 1]
+        ex, ey = walls[:, 2] - ax, walls[:, 3] - ay
+        ee = ex * ex + ey * ey
+        inv_ee = np.divide(1.0, ee, out=np.zeros_like(ee), where=ee > 0)
+        self._wall_k = (ax, ay, ex, ey, inv_ee)
+        edges = _ring_edges(map.region)
+        self._edges = edges
+        x1, y1, x2, y2 = edges.T
+        slope = np.divide(x2 - x1, y2 - y1, out=np.zeros_like(x1), where=y2 != y1)
+        self._edge_k = (x1, y1, y2, slope)
+
+    def _exact(self, p: np.ndarray) -> np.ndarray:
+        """``Map.is_free`` of points inside the bounds (same arithmetic as the map's)."""
+        ok = np.ones(p.shape[0], dtype=bool)
+        if self._edges.shape[0]:
+            x1, y1, y2, slope = self._edge_k
+            px, py = p[:, :1], p[:, 1:]
+            cross = ((y1 > py) != (y2 > py)) & (px < x1 + (py - y1) * slope)
+            ok = (np.count_nonzero(cross, axis=1) % 2) == 1
+        ax, ay, ex, ey, inv_ee = self._wall_k
+        if ax.size:
+            idx = np.flatnonzero(ok)
+            q = p[idx]
+            wx = q[:, :1] - ax
+            wy = q[:, 1:] - ay
+            t = np.clip((wx * ex + wy * ey) * inv_ee, 0.0, 1.0)
+            dx, dy = wx - t * ex, wy - t * ey
+            ok[idx] = np.sqrt((dx * dx + dy * dy).min(axis=1)) > self.clearance
+        return ok
+
+    def _build(self) -> np.ndarray:
+        from mobrob_gym.world.maps import point_segment_distance
+
+        m = self.map
+        h = self.cell
+        xmin, ymin, xmax, ymax = (float(b) for b in m.bounds)
+        nx = max(1, math.ceil((xmax - xmin) / h))
+        ny = max(1, math.ceil((ymax - ymin) / h))
+        self._nx, self._ny = nx, ny
+        cx = xmin + (np.arange(nx) + 0.5) * h
+        cy = ymin + (np.arange(ny) + 0.5) * h
+        gx, gy = np.meshgrid(cx, cy)
+        q = np.column_stack([gx.ravel(), gy.ravel()])
+        r = h * math.sqrt(0.5) + _EPS
+        c = self.clearance
+        d_wall = m.distance_to_walls(q)  # inf without walls
+        edges = self._edges
+        if edges.shape[0]:
+            same = edges.shape == m.walls.shape and np.array_equal(
+                np.unique(edges, axis=0), np.unique(m.walls, axis=0)
+            )
+            d_edge = d_wall if same else point_segment_distance(q, edges)
+            edge_far = d_edge > r + _EPS
+            inside = m.in_region(q)
+        else:
+            edge_far = np.ones(q.shape[0], dtype=bool)
+            inside = np.ones(q.shape[0], dtype=bool)
+        grid = np.full(q.shape[0], _UNKNOWN, dtype=np.int8)
+        grid[edge_far & inside & (d_wall - r > c + _EPS)] = _FREE
+        grid[(d_wall + r <= c - _EPS) | (edge_far & ~inside)] = _BLOCKED
+        self._x0, self._y0 = xmin, ymin
+        return grid
+
+    def _states(self, p: np.ndarray, finite: bool = False) -> np.ndarray:
+        """Per point: blocked (also outside the bounds), free, or unknown (see module doc)."""
+        if self._grid is None:
+            self._grid = self._build()
+        xmin, ymin, xmax, ymax = self.map.bounds
+        x, y = p[:, 0], p[:, 1]
+        inb = (x > xmin) & (x < xmax) & (y > ymin) & (y < ymax)  # False for NaN
+        h = self.cell
+        if finite:  # drawn inside the bounds: the indexes are in range but for round-off
+            ix = ((x - self._x0) * (1.0 / h)).astype(np.int64)
+            iy = ((y - self._y0) * (1.0 / h)).astype(np.int64)
+        else:
+            with np.errstate(invalid="ignore"):  # NaN / huge: any index (outside the bounds)
+                ix = ((x - self._x0) * (1.0 / h)).astype(np.int64)
+                iy = ((y - self._y0) * (1.0 / h)).astype(np.int64)
+        np.minimum(np.maximum(ix, 0, out=ix), self._nx - 1, out=ix)
+        np.minimum(np.maximum(iy, 0, out=iy), self._ny - 1, out=iy)
+        state = self._grid[iy * self._nx + ix]
+        state[~inb] = _BLOCKED
+        return state
+
+    def is_free(self, points: np.ndarray) -> np.ndarray:
+        """``map.is_free(points, clearance)`` for points ``(M, 2)`` [m], from the grid."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        state = self._states(p)
+        ok = state == _FREE
+        unknown = np.flatnonzero(state == _UNKNOWN)
+        if unknown.size:
+            ok[unknown] = self._exact(p[unknown])
+        return ok
+
+    def _first_free(self, p: np.ndarray, need: int) -> tuple[np.ndarray, bool]:
+        """The free points of a batch in order, enough of them to reach ``need`` if it has
+        that many (then True) -- else all of them (False). Unknown points after the cut are
+        never tested: the sampler returns the first ``need`` free points only."""
+        state = self._states(p, finite=True)
+        ok = state == _FREE
+        cum = np.cumsum(ok)
+        cut = int(np.searchsorted(cum, need)) + 1 if cum[-1] >= need else p.shape[0]
+        unknown = np.flatnonzero(state[:cut] == _UNKNOWN)
+        if unknown.size:
+            ok[unknown] = self._exact(p[unknown])
+        good = p[:cut][ok[:cut]]
+        return good, good.shape[0] >= need
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` points ``(n, 2)`` [m]: exactly ``map.free_space_sample(rng, n, clearance)``.
+
+        The loop below mirrors ``Map.free_space_sample`` draw for draw (a test checks that they
+        agree); only the free-space test is replaced, and stops at the ``n``-th free point.
+        """
+        m = self.map
+        n = int(n)
+        if n < 0:
+            raise ValueError(f"n must be >= 0, got {n}")
+        xmin, ymin, xmax, ymax = m.bounds
+        got: list[np.ndarray] = []
+        have, drawn = 0, 0
+        budget = 200 * max(n, 1) + 20_000
+        while have < n:
+            batch = max(256, 4 * (n - have))
+            pts = np.column_stack((rng.uniform(xmin, xmax, batch), rng.uniform(ymin, ymax, batch)))
+            good, enough = self._first_free(pts, n - have)
+            got.append(good)
+            have += good.shape[0]
+            drawn += batch
+            if enough:
+                break
+            if drawn >= budget:  # the map's own errors
+                c = self.clearance
+                if have == 0:
+                    raise ValueError(
+                        f"map {m.name!r} has no free space with clearance {c} [m] "
+                        f"(0 of {drawn} samples in bounds {m.bounds} were free); "
+                        "lower the clearance or check the walls and region"
+                    )
+                raise ValueError(
+                    f"map {m.name!r}: only {have} of {drawn} samples free with clearance "
+                    f"{c} [m]; too little free space to draw {n} points"
+                )
+        return np.concatenate(got)[:n] if got else np.zeros((0, 2))

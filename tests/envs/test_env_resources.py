@@ -1,0 +1,77 @@
+"""Resources of the env: cached MCL fields for named tracks, no memory growth across resets."""
+
+from __future__ import annotations
+
+import gc
+
+import gymnasium as gym
+import numpy as np
+
+import mobrob_gym  # noqa: F401
+from mobrob_gym.world import World, make_vehicle
+
+
+def _rollout(env, seed: int, n: int) -> np.ndarray:
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for _ in range(n):
+        obs, *_ = env.step(np.array([0.6, 0.1], dtype=np.float32))
+        out.append(obs)
+    return np.array(out)
+
+
+def test_named_track_field_is_cached_and_episodes_unchanged() -> None:
+    env = gym.make("mobrob_gym/PathFollow-v0", track="figure_eight")
+    base = env.unwrapped
+    first = _rollout(env, 5, 30)
+    field = base._episode.localiser.field
+    _rollout(env, 6, 10)  # another episode in between
+    again = _rollout(env, 5, 30)
+    assert base._episode.localiser.field is field  # built once, reused
+    fresh = _rollout(gym.make("mobrob_gym/PathFollow-v0", track="figure_eight"), 5, 30)
+    assert np.array_equal(first, again) and np.array_equal(first, fresh)
+
+
+def test_random_tracks_are_not_cached() -> None:
+    env = gym.make("mobrob_gym/PathFollow-v0")
+    for seed in range(3):
+        env.reset(seed=seed)
+    assert not env.unwrapped._cache
+
+
+def _rss_kib() -> float:
+    try:
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[1]) * 4.0
+    except OSError:  # pragma: no cover - not Linux
+        return 0.0
+
+
+def test_closed_worlds_free_their_pymunk_space() -> None:
+    walls = np.array([[i, 5.0, i + 1, 5.0] for i in range(120)])
+
+    def churn(n: int, close: bool) -> float:
+        gc.collect()
+        before = _rss_kib()
+        for _ in range(n):
+            w = World(walls, make_vehicle("differential"))
+            w.step_control(5)
+            if close:
+                w.close()
+                assert not w.space._handlers
+        gc.collect()
+        return _rss_kib() - before
+
+    churn(300, close=True)  # the allocator's high-water mark settles first
+    closed = churn(600, close=True)
+    leaked = churn(600, close=False)  # each unclosed world leaks ~10 KB
+    assert leaked > 2000
+    assert closed < 0.25 * leaked
+
+
+def test_reset_closes_the_previous_world() -> None:
+    env = gym.make("mobrob_gym/PathFollow-v0", track="circle")
+    env.reset(seed=0)
+    old = env.unwrapped._episode.world
+    env.reset(seed=1)
+    assert not old.space._handlers and env.unwrapped._episode.world.space._handlers
