@@ -128,30 +128,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         "tracks x seeds (one episode each).",
     )
     parser.add_argument("--seeds", type=int, default=3, help="seeds per track (default 3)")
-    parser.add_argument(
-        "--controllers",
-        nargs="+",
-        default=list(CONTROLLER_NAMES),
-        choices=CONTROLLER_NAMES,
-        metavar="NAME",
-        help=f"controllers (default all: {' '.join(CONTROLLER_NAMES)})",
-    )
-    parser.add_argument(
-        "--vehicles",
-        nargs="+",
-        default=list(VEHICLES),
-        choices=VEHICLES,
-        metavar="KIND",
-        help=f"vehicles (default all: {' '.join(VEHICLES)})",
-    )
-    parser.add_argument(
-        "--localisers",
-        nargs="+",
-        default=list(LOCALISERS),
-        choices=LOCALISERS,
-        metavar="NAME",
-        help=f"localisers (default all: {' '.join(LOCALISERS)})",
-    )
+    for what, choices, metavar in (
+        ("controllers", CONTROLLER_NAMES, "NAME"),
+        ("vehicles", VEHICLES, "KIND"),
+        ("localisers", LOCALISERS, "NAME"),
+    ):
+        parser.add_argument(
+            f"--{what}",
+            nargs="+",
+            default=list(choices),
+            choices=choices,
+            metavar=metavar,
+            help=f"{what} (default all: {' '.join(choices)})",
+        )
     parser.add_argument(
         "--tracks",
         nargs="+",

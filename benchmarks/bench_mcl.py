@@ -33,7 +33,8 @@ from mobrob_gym.sensors import RangeScanner, RangeScannerConfig, SensorReadings
 from mobrob_gym.world.kinematics import DiffDriveOdometry
 from mobrob_gym.world.maps import Map
 
-WALLS = np.array(
+# a 10 m x 8 m room with three asymmetric obstacles, so every pose looks different
+ROOM_WALLS = np.array(
     [
         [0, 0, 10, 0],
         [10, 0, 10, 8],
@@ -45,7 +46,15 @@ WALLS = np.array(
     ],
     dtype=float,
 )
+ROOM_BOUNDS = (0.0, 0.0, 10.0, 8.0)  # [m]
 U = np.array([0.05, 0.05])  # increments per step [m]
+
+
+def room_map(landmarks: np.ndarray | None = None) -> Map:
+    """The benchmark room (``ROOM_WALLS`` in ``ROOM_BOUNDS``) with ``landmarks`` ``(L, 2)`` [m]
+    (none by default); the localisation tests use the same room."""
+    lm = np.zeros((0, 2)) if landmarks is None else landmarks
+    return Map(walls=ROOM_WALLS, landmarks=lm, bounds=ROOM_BOUNDS)
 
 
 def _timed(fn: Callable[[], object], repeats: int) -> np.ndarray:
@@ -63,7 +72,7 @@ def _fmt(samples: np.ndarray) -> str:
 
 
 def bench(n: int, b: int, repeats: int) -> dict[str, np.ndarray]:
-    room = Map(walls=WALLS, landmarks=np.zeros((0, 2)), bounds=(0.0, 0.0, 10.0, 8.0))
+    room = room_map()
     scanner = RangeScanner(RangeScannerConfig(n_beams=b, max_range=6.0), room)
     model = DiffDriveOdometry(0.3)
     rng = np.random.default_rng(0)

@@ -75,7 +75,7 @@ class PathFollowEnv(gym.Env):
     ## Rewards
 
     From the true pose, per step: ``10 * progress [m] - 20 * cte^2 - 0.1 * heading_error^2
-    - 0.01 |a|^2 - 0.05 |a - a_prev|^2``, ``-20`` on a collision, ``-20`` on losing the track,
+    - 0.01 |a|^2 - 0.05 |a - a_prev|^2 - 0.1``, ``-20`` on a collision, ``-20`` on losing the track,
     ``+20`` on completing the path (weights in ``reward``; terms in ``info["reward_terms"]``).
 
     ## Starting State
@@ -384,6 +384,17 @@ class PathFollowEnv(gym.Env):
             "off_track": bool(off_track),
             "t": self._t,
         }
+
+    # ------------------------------------------------------------------ the episode's world
+    @property
+    def path(self):
+        """The current episode's :class:`~mobrob_gym.paths.Path` (None before ``reset``)."""
+        return None if self._episode is None else self._episode.path
+
+    @property
+    def map(self):
+        """The current episode's :class:`~mobrob_gym.world.Map` (None before ``reset``)."""
+        return None if self._episode is None else self._episode.map
 
     # ------------------------------------------------------------------ rendering
     def render(self):

@@ -46,7 +46,7 @@ class RewardConfig:
     w_heading: float = 0.1  # per squared radian of heading error [1/rad^2]
     w_effort: float = 0.01  # per squared unit of action [-]
     w_jerk: float = 0.05  # per squared unit of action change [-]
-    w_time: float = 0.0  # per control step [-]
+    w_time: float = 0.1  # per control step: standing still is not a way out [-]
     w_collision: float = 20.0  # per step with a collision [-]
     w_lost: float = 20.0  # on leaving the corridor or losing the belief [-]
     w_success: float = 20.0  # on completing the path [-]

@@ -23,7 +23,14 @@ import numpy as np
 
 from mobrob_gym.angles import wrap_angle
 
-__all__ = ["Estimate", "Localiser", "increment_std", "kind_masks", "reading"]
+__all__ = [
+    "Estimate",
+    "Localiser",
+    "increment_std",
+    "increments_error",
+    "kind_masks",
+    "reading",
+]
 
 MODES = ("tracking", "global")
 
@@ -67,6 +74,14 @@ def increment_std(
     """Per-increment noise std: ``a_rel |d| + a_abs`` [m] for distances, ``a_angle`` [rad]."""
     inc = np.asarray(increments, dtype=np.float64)
     return np.where(distance_mask, a_rel * np.abs(inc) + a_abs, a_angle)
+
+
+def increments_error(increments: Any, model: Any, k: int) -> ValueError:
+    """The error for odometry ``increments`` that are not finite ``(k,)`` (names: ``model``'s)."""
+    return ValueError(
+        f"increments must be finite with shape ({k},) "
+        f"{tuple(model.increment_names)}, got {increments!r}"
+    )
 
 
 def check_pose(pose: Any, what: str = "pose") -> np.ndarray:

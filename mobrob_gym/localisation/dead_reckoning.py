@@ -29,6 +29,7 @@ from mobrob_gym.localisation.base import (
     check_pose,
     check_spread,
     increment_std,
+    increments_error,
     kind_masks,
 )
 from mobrob_gym.localisation.config import MotionNoiseConfig, OdometryConfig
@@ -87,10 +88,7 @@ class DeadReckoning(Localiser):
         self._require()
         u = np.asarray(increments, dtype=np.float64).reshape(-1)
         if u.size != self._distance_mask.size or not np.all(np.isfinite(u)):
-            raise ValueError(
-                f"increments must be finite with shape ({self._distance_mask.size},) "
-                f"{tuple(self.model.increment_names)}, got {increments!r}"
-            )
+            raise increments_error(increments, self.model, self._distance_mask.size)
         n = self._noise
         std = increment_std(u, self._distance_mask, n.a_rel, n.a_abs, n.a_angle)
         x, f, g = propagate_jacobians(

@@ -7,9 +7,10 @@ wall and region edge costs about 1 ms even when one particle is wanted, and augm
 one or two particles at a large share of the control steps.
 
 :class:`FreeSpaceSampler` returns **exactly** what ``map.free_space_sample`` returns (same draws
-from the same Generator, same points, same errors): it repeats that method's rejection loop and
-answers ``is_free`` from a coarse grid of square cells (side ``cell`` [m]) classified once, from
-exact distances at the cell centres ``q`` (half-diagonal ``r``):
+from the same Generator, same points, same errors): it runs that method's own rejection loop
+(:func:`mobrob_gym.world.map_model.sample_free_points`) and answers ``is_free`` from a coarse
+grid of square cells (side ``cell`` [m]) classified once, from exact distances at the cell
+centres ``q`` (half-diagonal ``r``):
 
 - *free* when ``d_wall(q) - r > clearance`` and no region edge is within ``r`` of ``q`` and
   ``q`` is in the region (then every point of the cell is free: distances change by at most
@@ -50,13 +51,6 @@ def supports_fast_sampling(map: Any) -> bool:
     )
 
 
-def _ring_edges(region: Any) -> np.ndarray:
-    rings = [np.asarray(r, dtype=np.float64) for r in region]
-    if not rings:
-        return np.zeros((0, 4))
-    return np.concatenate([np.hstack((r, np.roll(r, -1, axis=0))) for r in rings])
-
-
 class FreeSpaceSampler:
     """``sample(rng, n)`` == ``map.free_space_sample(rng, n, clearance)``, faster (module doc).
 
@@ -67,6 +61,10 @@ class FreeSpaceSampler:
     """
 
     def __init__(self, map: Any, clearance: float = 0.0, cell: float = 0.4) -> None:
+        from mobrob_gym.world.map_geometry import ring_edges
+        from mobrob_gym.world.map_model import sample_free_points
+
+        self._sample_free_points = sample_free_points
         self.map = map
         self.clearance = float(clearance)
         xmin, ymin, xmax, ymax = (float(b) for b in map.bounds)
@@ -79,7 +77,7 @@ class FreeSpaceSampler:
         ee = ex * ex + ey * ey
         inv_ee = np.divide(1.0, ee, out=np.zeros_like(ee), where=ee > 0)
         self._wall_k = (ax, ay, ex, ey, inv_ee)
-        edges = _ring_edges(map.region)
+        edges = ring_edges([np.asarray(r, dtype=np.float64) for r in map.region])
         self._edges = edges
         x1, y1, x2, y2 = edges.T
         slope = np.divide(x2 - x1, y2 - y1, out=np.zeros_like(x1), where=y2 != y1)
@@ -168,10 +166,10 @@ class FreeSpaceSampler:
             ok[unknown] = self._exact(p[unknown])
         return ok
 
-    def _first_free(self, p: np.ndarray, need: int) -> tuple[np.ndarray, bool]:
+    def _first_free(self, p: np.ndarray, need: int) -> np.ndarray:
         """The free points of a batch in order, enough of them to reach ``need`` if it has
-        that many (then True) -- else all of them (False). Unknown points after the cut are
-        never tested: the sampler returns the first ``need`` free points only."""
+        that many -- else all of them. Unknown points after the cut are never tested: the
+        sampler returns the first ``need`` free points only."""
         state = self._states(p, finite=True)
         ok = state == _FREE
         cum = np.cumsum(ok)
@@ -179,42 +177,14 @@ class FreeSpaceSampler:
         unknown = np.flatnonzero(state[:cut] == _UNKNOWN)
         if unknown.size:
             ok[unknown] = self._exact(p[unknown])
-        good = p[:cut][ok[:cut]]
-        return good, good.shape[0] >= need
+        return p[:cut][ok[:cut]]
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` points ``(n, 2)`` [m]: exactly ``map.free_space_sample(rng, n, clearance)``.
 
-        The loop below mirrors ``Map.free_space_sample`` draw for draw (a test checks that they
-        agree); only the free-space test is replaced, and stops at the ``n``-th free point.
+        The loop is ``Map.free_space_sample``'s own
+        (:func:`mobrob_gym.world.map_model.sample_free_points`; a test checks that they agree);
+        only the free-space test is replaced, and stops at the ``n``-th free point.
         """
         m = self.map
-        n = int(n)
-        if n < 0:
-            raise ValueError(f"n must be >= 0, got {n}")
-        xmin, ymin, xmax, ymax = m.bounds
-        got: list[np.ndarray] = []
-        have, drawn = 0, 0
-        budget = 200 * max(n, 1) + 20_000
-        while have < n:
-            batch = max(256, 4 * (n - have))
-            pts = np.column_stack((rng.uniform(xmin, xmax, batch), rng.uniform(ymin, ymax, batch)))
-            good, enough = self._first_free(pts, n - have)
-            got.append(good)
-            have += good.shape[0]
-            drawn += batch
-            if enough:
-                break
-            if drawn >= budget:  # the map's own errors
-                c = self.clearance
-                if have == 0:
-                    raise ValueError(
-                        f"map {m.name!r} has no free space with clearance {c} [m] "
-                        f"(0 of {drawn} samples in bounds {m.bounds} were free); "
-                        "lower the clearance or check the walls and region"
-                    )
-                raise ValueError(
-                    f"map {m.name!r}: only {have} of {drawn} samples free with clearance "
-                    f"{c} [m]; too little free space to draw {n} points"
-                )
-        return np.concatenate(got)[:n] if got else np.zeros((0, 2))
+        return self._sample_free_points(rng, n, m.bounds, self._first_free, m.name, self.clearance)

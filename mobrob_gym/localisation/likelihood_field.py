@@ -35,11 +35,13 @@ from scipy import ndimage
 
 from mobrob_gym.config import check_in_range, check_nonneg, check_positive
 
-__all__ = ["LikelihoodField", "point_segment_distance"]
+__all__ = ["LikelihoodField", "rowwise_point_segment_distance"]
 
 
-def point_segment_distance(points: np.ndarray, walls: np.ndarray) -> np.ndarray:
-    """Distance [m] from each point ``(M, 2)`` to its own segment ``(M, 4)`` (rowwise)."""
+def rowwise_point_segment_distance(points: np.ndarray, walls: np.ndarray) -> np.ndarray:
+    """Distance [m] from each point ``(M, 2)`` to its own segment ``(M, 4)``: point ``i`` to
+    segment ``i`` (not to the nearest of all, which is
+    :func:`mobrob_gym.world.map_geometry.point_segment_distance`)."""
     p = np.asarray(points, dtype=np.float64)
     w = np.asarray(walls, dtype=np.float64)
     ax, ay = w[:, 0], w[:, 1]
@@ -188,7 +190,7 @@ class LikelihoodField:
         cx = sx0 + (np.arange(snx) + 0.5) * res
         cy = sy0 + (np.arange(sny) + 0.5) * res
         centres = np.column_stack([cx[near % snx], cy[near // snx]])
-        d = point_segment_distance(centres, walls[near_wall[near]])
+        d = rowwise_point_segment_distance(centres, walls[near_wall[near]])
         # where a neighbour's nearest wall differs (Voronoi borders, wall junctions sharing a
         # cell), that wall may be nearer: take the minimum over the 3 x 3 neighbours' walls
         padded = np.pad(near_wall.reshape(sny, snx), 1, mode="edge")
@@ -201,7 +203,7 @@ class LikelihoodField:
                 cand = padded[niy + dy, nix + dx]
                 idx = np.flatnonzero(cand != own)
                 if idx.size:
-                    alt = point_segment_distance(centres[idx], walls[cand[idx]])
+                    alt = rowwise_point_segment_distance(centres[idx], walls[cand[idx]])
                     d[idx] = np.minimum(d[idx], alt)
         sub = np.full(sny * snx, cap)
         sub[near] = np.minimum(d, cap)

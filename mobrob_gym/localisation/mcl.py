@@ -54,6 +54,7 @@ from mobrob_gym.localisation.base import (
     check_mode,
     check_pose,
     check_spread,
+    increments_error,
     kind_masks,
     reading,
 )
@@ -293,10 +294,7 @@ class MonteCarloLocaliser(Localiser):
         self._require()
         u = np.asarray(increments, dtype=np.float64)
         if u.shape != (self._k,) or not math.isfinite(float(u.sum())):
-            raise ValueError(
-                f"increments must be finite with shape ({self._k},) "
-                f"{tuple(self.model.increment_names)}, got {increments!r}"
-            )
+            raise increments_error(increments, self.model, self._k)
         self.resample_if_due()
         std = np.abs(u) * self._std_rel + self._std_abs
         noised = self.rng.standard_normal((self._p.shape[0], self._k))

@@ -82,6 +82,29 @@ def _box(
     return box, st
 
 
+def _frame(
+    length: float,
+    bounds: Sequence[float],
+    corridor: float,
+    margin: float,
+    self_clearance: float | None,
+    start: Sequence[float],
+) -> tuple[float, float, float, tuple[float, float, float, float], tuple[float, ...], float]:
+    """The generators' shared checked arguments: ``(length [m], corridor [m], inset [m], box,
+    start (x, y, heading), self-clearance [m])``; ``inset = corridor + margin``, ``box`` the
+    bounds shrunk by it (see :func:`_box`), the clearance by default ``4 * corridor``."""
+    length = check_positive("length", length, "m")
+    corridor = check_nonneg("corridor", corridor, "m")
+    inset = corridor + check_nonneg("margin", margin, "m")
+    box, st = _box(bounds, inset, start)
+    clear = (
+        4.0 * corridor
+        if self_clearance is None
+        else check_nonneg("self_clearance", self_clearance, "m")
+    )
+    return length, corridor, inset, box, st, clear
+
+
 def _inside(seg: Segment, box: tuple[float, float, float, float]) -> bool:
     x0, y0, x1, y1 = seg.bbox()
     return x0 >= box[0] and y0 >= box[1] and x1 <= box[2] and y1 <= box[3]
@@ -117,14 +140,8 @@ def random_track(
     turning ``turn_deg`` degrees either way). ``|curvature| <= 1 / min_turn_radius``."""
     rng = _check_rng(rng)
     r_min = check_positive("min_turn_radius", min_turn_radius, "m")
-    length = check_positive("length", length, "m")
-    corridor = check_nonneg("corridor", corridor, "m")
-    inset = corridor + check_nonneg("margin", margin, "m")
-    box, (x, y, h) = _box(bounds, inset, start)
-    clear = (
-        4.0 * corridor
-        if self_clearance is None
-        else check_nonneg("self_clearance", self_clearance, "m")
+    length, corridor, inset, box, (x, y, h), clear = _frame(
+        length, bounds, corridor, margin, self_clearance, start
     )
     lines = _range("line_length", line_length, "m")
     factors = _range("radius_factor", radius_factor, "-", low=1.0)
@@ -254,14 +271,8 @@ def random_polyline_track(
     joined by sharp turns of ``turn_deg`` degrees either way (the first leg along the start
     heading; the last leg is lengthened rather than left shorter than the minimum)."""
     rng = _check_rng(rng)
-    length = check_positive("length", length, "m")
-    corridor = check_nonneg("corridor", corridor, "m")
-    inset = corridor + check_nonneg("margin", margin, "m")
-    box, (x, y, h) = _box(bounds, inset, start)
-    clear = (
-        4.0 * corridor
-        if self_clearance is None
-        else check_nonneg("self_clearance", self_clearance, "m")
+    length, corridor, inset, box, (x, y, h), clear = _frame(
+        length, bounds, corridor, margin, self_clearance, start
     )
     legs = _range("segment_length", segment_length, "m")
     if legs[0] <= 0.0:

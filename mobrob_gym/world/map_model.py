@@ -7,6 +7,7 @@ build a map around a path live in :mod:`mobrob_gym.world.map_generators`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,7 +16,7 @@ import numpy as np
 from mobrob_gym.config import check_in_range, check_nonneg
 from mobrob_gym.world.map_geometry import inside_even_odd, point_segment_distance, ring_edges
 
-__all__ = ["Map"]
+__all__ = ["Map", "sample_free_points"]
 
 
 def _as_array(name: str, value: Any, cols: int, unit: str = "m") -> np.ndarray:
@@ -132,32 +133,11 @@ class Map:
         Raises ``ValueError`` if no free point turns up (no free space at this clearance) or
         the free fraction is too small to fill ``n`` within the draw budget.
         """
-        n = int(n)
-        if n < 0:
-            raise ValueError(f"n must be >= 0, got {n}")
-        xmin, ymin, xmax, ymax = self.bounds
-        got: list[np.ndarray] = []
-        have, drawn = 0, 0
-        budget = 200 * max(n, 1) + 20_000
-        while have < n:
-            batch = max(256, 4 * (n - have))
-            pts = np.column_stack((rng.uniform(xmin, xmax, batch), rng.uniform(ymin, ymax, batch)))
-            good = pts[self.is_free(pts, clearance)]
-            got.append(good)
-            have += good.shape[0]
-            drawn += batch
-            if have < n and drawn >= budget:
-                if have == 0:
-                    raise ValueError(
-                        f"map {self.name!r} has no free space with clearance {clearance} [m] "
-                        f"(0 of {drawn} samples in bounds {self.bounds} were free); "
-                        "lower the clearance or check the walls and region"
-                    )
-                raise ValueError(
-                    f"map {self.name!r}: only {have} of {drawn} samples free with clearance "
-                    f"{clearance} [m]; too little free space to draw {n} points"
-                )
-        return np.concatenate(got)[:n] if got else np.zeros((0, 2))
+
+        def free(pts: np.ndarray, need: int) -> np.ndarray:
+            return pts[self.is_free(pts, clearance)]
+
+        return sample_free_points(rng, n, self.bounds, free, self.name, clearance)
 
     def rotated(self, angle: float, about: tuple[float, float] = (0.0, 0.0)) -> Map:
         """This map rotated by ``angle`` [rad] about the point ``about`` [m]."""
@@ -183,3 +163,48 @@ class Map:
         return Map(
             walls, rot(self.landmarks), bounds, self.name, tuple(rot(r) for r in self.region)
         )
+
+
+def sample_free_points(
+    rng: np.random.Generator,
+    n: int,
+    bounds: tuple[float, float, float, float],
+    free_points: Callable[[np.ndarray, int], np.ndarray],
+    name: str,
+    clearance: float,
+) -> np.ndarray:
+    """The rejection loop of :meth:`Map.free_space_sample`: ``n`` points ``(n, 2)`` [m].
+
+    Draws batches of ``max(256, 4 * missing)`` uniform points in ``bounds`` (x then y) until
+    ``n`` are free; ``free_points(batch, need)`` returns the batch's free points in order (at
+    least the first ``need`` of them when it has that many; the rest may be left out).
+    The fast sampler of :mod:`mobrob_gym.localisation.free_space` calls this very loop, so
+    both give the same points from the same Generator. ``name`` and ``clearance`` [m] are for
+    the errors (no free point, or too few within the draw budget).
+    """
+    n = int(n)
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    xmin, ymin, xmax, ymax = bounds
+    got: list[np.ndarray] = []
+    have, drawn = 0, 0
+    budget = 200 * max(n, 1) + 20_000
+    while have < n:
+        batch = max(256, 4 * (n - have))
+        pts = np.column_stack((rng.uniform(xmin, xmax, batch), rng.uniform(ymin, ymax, batch)))
+        good = free_points(pts, n - have)
+        got.append(good)
+        have += good.shape[0]
+        drawn += batch
+        if have < n and drawn >= budget:
+            if have == 0:
+                raise ValueError(
+                    f"map {name!r} has no free space with clearance {clearance} [m] "
+                    f"(0 of {drawn} samples in bounds {bounds} were free); "
+                    "lower the clearance or check the walls and region"
+                )
+            raise ValueError(
+                f"map {name!r}: only {have} of {drawn} samples free with clearance "
+                f"{clearance} [m]; too little free space to draw {n} points"
+            )
+    return np.concatenate(got)[:n] if got else np.zeros((0, 2))

@@ -185,9 +185,8 @@ class Vehicle:
         self._driven = [w for w in wheels if w.driven]
         self._passive = [w for w in wheels if w.kind == "passive"]
         self._max_accel = drive.max_wheel_accel
-        # Steering servo (unused by differential drive).
-        self._max_steer = 0.0
-        self._steer_rate = 0.0
+        # Steering servo (rate 0: none, as for differential drive).
+        self._steer_rate = spec.max_steer_rate
         self.steering_angle = 0.0  # [rad] actual (= measured) servo angle
         self.steer_target = 0.0  # [rad]
         self._steer_sum = 0.0

@@ -201,6 +201,27 @@ class DifferentialVehicle(Vehicle):
         return np.array([self.right.read_distance(), self.left.read_distance()])
 
 
+def _steered_spec(
+    kind: str, p: TricycleParams | AckermannParams, base: float, footprint_offset: float
+) -> VehicleSpec:
+    """The spec of a steered kind: ``base`` [m] is l (axle to steered wheel / axle to axle),
+    ``footprint_offset`` [m] the x of the footprint centre; the rest comes from ``p``."""
+    return VehicleSpec(
+        kind=kind,
+        wheel_base=base,
+        track_width=p.track_width,
+        wheel_radius=p.drive.wheel_radius,
+        max_speed=p.max_speed,
+        max_turn=p.max_steer,
+        max_steer_rate=p.max_steer_rate,
+        can_turn_in_place=False,
+        min_turn_radius=base / math.tan(p.max_steer),
+        footprint_length=p.length,
+        footprint_width=p.width,
+        footprint_offset=footprint_offset,
+    )
+
+
 class TricycleVehicle(Vehicle):
     """Steered driven wheel at distance l ahead (front) or behind (rear) of a passive axle.
 
@@ -220,27 +241,12 @@ class TricycleVehicle(Vehicle):
             Wheel("fixed_right", "passive", 0.0, -half, d),
             Wheel("fixed_left", "passive", 0.0, half, d),
         ]
-        spec = VehicleSpec(
-            kind=self.kind,
-            wheel_base=p.axle_distance,
-            track_width=p.track_width,
-            wheel_radius=d.wheel_radius,
-            max_speed=p.max_speed,
-            max_turn=p.max_steer,
-            max_steer_rate=p.max_steer_rate,
-            can_turn_in_place=False,
-            min_turn_radius=p.axle_distance / math.tan(p.max_steer),
-            footprint_length=p.length,
-            footprint_width=p.width,
-            footprint_offset=sign * 0.5 * p.axle_distance,
-        )
+        spec = _steered_spec(self.kind, p, p.axle_distance, sign * 0.5 * p.axle_distance)
         super().__init__(
             spec, p, [self.steer_wheel, *passive],
             TricycleOdometry(p.axle_distance, rear_steered=rear_steered), p.mass,
             sign * p.cog_from_fixed_axle, d,
         )  # fmt: skip
-        self._max_steer = p.max_steer
-        self._steer_rate = p.max_steer_rate
 
     def _set_wheel_angles(self) -> None:
         self.steer_wheel.set_angle(self.steering_angle)
@@ -271,26 +277,11 @@ class AckermannVehicle(Vehicle):
         self.rear_left = Wheel("rear_left", "driven", 0.0, half, d)
         self.front_right = Wheel("front_right", "passive", p.wheel_base, -half, d, steered=True)
         self.front_left = Wheel("front_left", "passive", p.wheel_base, half, d, steered=True)
-        spec = VehicleSpec(
-            kind=self.kind,
-            wheel_base=p.wheel_base,
-            track_width=p.track_width,
-            wheel_radius=d.wheel_radius,
-            max_speed=p.max_speed,
-            max_turn=p.max_steer,
-            max_steer_rate=p.max_steer_rate,
-            can_turn_in_place=False,
-            min_turn_radius=p.wheel_base / math.tan(p.max_steer),
-            footprint_length=p.length,
-            footprint_width=p.width,
-            footprint_offset=0.5 * p.wheel_base,
-        )
+        spec = _steered_spec(self.kind, p, p.wheel_base, 0.5 * p.wheel_base)
         wheels = [self.rear_right, self.rear_left, self.front_right, self.front_left]
         super().__init__(
             spec, p, wheels, AckermannOdometry(p.wheel_base), p.mass, p.cog_from_rear, d
         )
-        self._max_steer = p.max_steer
-        self._steer_rate = p.max_steer_rate
 
     def _set_wheel_angles(self) -> None:
         left, right = _ackermann_wheel_angles_float(

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,25 +15,17 @@ from mobrob_gym.sensors import RangeScanner, RangeScannerConfig, SensorReadings
 from mobrob_gym.world.kinematics import DiffDriveOdometry
 from mobrob_gym.world.maps import Map
 
-# a 10 m x 8 m room with three asymmetric obstacles, so every pose looks different
-ROOM_WALLS = np.array(
-    [
-        [0, 0, 10, 0],
-        [10, 0, 10, 8],
-        [10, 8, 0, 8],
-        [0, 8, 0, 0],
-        [3, 2, 5, 2],
-        [7, 5, 7, 8],
-        [2, 6, 3, 7],
-    ],
-    dtype=float,
-)
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repo root: `benchmarks`
+
+from benchmarks.bench_mcl import room_map
+
 ROOM_LANDMARKS = np.array([[1.0, 7.0], [9.0, 1.0], [5.0, 4.0], [8.5, 6.5]])
 
 
 @pytest.fixture(scope="session")
 def room() -> Map:
-    return Map(walls=ROOM_WALLS, landmarks=ROOM_LANDMARKS, bounds=(0.0, 0.0, 10.0, 8.0))
+    """The benchmark room of ``benchmarks/bench_mcl.py`` (asymmetric obstacles), with beacons."""
+    return room_map(ROOM_LANDMARKS)
 
 
 @pytest.fixture(scope="session")
