@@ -121,11 +121,11 @@ def test_ctrl_c_in_a_real_process_saves_a_checkpoint(tmp_path):
     ]
     proc = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     progress = runs / "sig" / "progress.csv"
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 180  # generous: CI machines are shared
     while time.monotonic() < deadline and not (progress.is_file() and progress.stat().st_size):
         time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=60)
+    out, _ = proc.communicate(timeout=180)
     assert proc.returncode == 130, out.decode()
     assert b"--resume" in out
     ckpts = list((runs / "sig" / "checkpoints").glob("step_*.zip"))
