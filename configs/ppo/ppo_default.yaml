@@ -5,7 +5,7 @@
 
 mobrob_gym/PathFollow-v0: &ppo_defaults
   n_envs: 8                      # DummyVecEnv; on 2 cores it beats SubprocVecEnv
-  n_timesteps: 1_000_000         # [steps]
+  n_timesteps: 500_000           # [steps] (the shipped models: see README)
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
