@@ -178,9 +178,13 @@ class PathFollowEnv(gym.Env):
         self._kidnap_t = ep.scenario.kidnap_at(ep.scenario_rng)
         self._kidnapped = False
         self._pose = ep.world.vehicle.pose
-        self._true_track = PathTracker(ep.path, self._pose)
+        # the robot starts at the path's start (plus the offset along it): searching near it
+        # keeps a start on a self-crossing (figure_eight) on the right leg
+        s_start = float(cfg.start.offset[0])
+        self._true_track = PathTracker(ep.path, self._pose, s_hint=s_start)
         est = ep.localiser.estimate()
-        self._est_track = PathTracker(ep.path, est.pose)
+        tracking = cfg.start.localiser_mode == "tracking"
+        self._est_track = PathTracker(ep.path, est.pose, s_hint=s_start if tracking else None)
         self._speed = 0.0
         self._yaw_rate = 0.0
         readings = ep.sensors.read(0.0, self.control_dt, self._pose, 0.0, ep.sensor_rng)

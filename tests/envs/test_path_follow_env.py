@@ -307,3 +307,14 @@ def test_wheel_radius_errors_make_dead_reckoning_drift():
     assert uncalibrated > 3.0 * calibrated
     with pytest.raises(ValueError, match="wheel_radius_error"):
         gym.make("mobrob_gym/PathFollow-v0", vehicle={"wheel_radius_error": -0.1})
+
+
+def test_a_start_on_a_self_crossing_is_on_the_right_leg():
+    # figure_eight starts where its legs cross: the start must project onto s = 0's leg
+    env = gym.make("mobrob_gym/PathFollow-v0", track="figure_eight")
+    layout = mobrob_gym.describe(env).layout
+    for seed in range(10_000, 10_010):
+        obs, info = env.reset(seed=seed)
+        assert abs(info["heading_error"]) < 0.2, seed  # the truth's leg
+        assert abs(layout.decode(obs)["heading_error"]) < 0.2, seed  # the belief's leg
+        assert info["progress"] == pytest.approx(0.0, abs=0.02)
