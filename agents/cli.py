@@ -256,6 +256,16 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def applicable_baselines(vehicles) -> list[str]:
+    """The baselines that can drive at least one of ``vehicles`` (stop_turn_go: differential)."""
+    from agents.policies import baseline_names
+    from baselines import applies_to
+    from mobrob_gym.world import make_vehicle
+
+    specs = [make_vehicle(v).spec for v in vehicles]
+    return [n for n in baseline_names() if any(applies_to(n, spec) for spec in specs)]
+
+
 def shipped_models(vehicles) -> list[str]:
     """The trained models shipped in ``models/ppo_<vehicle>/model.zip`` that exist."""
     found = (repo_root() / "models" / f"ppo_{v}" / "model.zip" for v in vehicles)
@@ -265,10 +275,9 @@ def shipped_models(vehicles) -> list[str]:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from agents.compare import compare
     from agents.evaluate import format_table
-    from agents.policies import baseline_names
 
     suite = _suite_from_args(args)
-    agents = args.agents or list(baseline_names()) + shipped_models(suite.vehicles)
+    agents = args.agents or applicable_baselines(suite.vehicles) + shipped_models(suite.vehicles)
     if not agents:
         raise UsageError("no agents: pass --agents (the baselines package is not installed)")
     out = Path(args.reports_dir) / (args.name or suite.name)

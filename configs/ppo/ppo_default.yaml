@@ -37,9 +37,12 @@ mobrob_gym/PathFollow-v0: &ppo_defaults
 
 mobrob_gym/PathFollowTricycleFront-v0:
   <<: *ppo_defaults
+  n_timesteps: 800_000           # 500k did not yet complete a held-out track (see README)
 
 mobrob_gym/PathFollowTricycleRear-v0:
   <<: *ppo_defaults
+  n_timesteps: 500_000
 
 mobrob_gym/PathFollowAckermann-v0:
   <<: *ppo_defaults
+  n_timesteps: 500_000

@@ -1,0 +1,35 @@
+mobrob_gym/PathFollowAckermann-v0:
+  n_envs: 8
+  n_timesteps: 500000
+  policy: MlpPolicy
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 5
+  learning_rate: 0.0003
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    activation_fn: tanh
+    log_std_init: -0.5
+  normalize:
+    norm_obs: true
+    norm_reward: true
+    clip_obs: 10.0
+  env_kwargs:
+    localiser: mcl
+    track: random
+  eval_suite: configs/benchmark/default.yaml
+  eval_freq: 50000
+  eval_episodes: 2
+  checkpoint_freq: 100000
+  keep_checkpoints: 5
+  seed: 0
+  vec_env: dummy
+  max_episode_steps: null
