@@ -34,9 +34,11 @@ def test_default_config_has_all_four_env_ids_and_the_agreed_start_point():
         "mobrob_gym/PathFollowTricycleRear-v0",
         "mobrob_gym/PathFollowAckermann-v0",
     )
+    # the step counts the shipped models were trained with (README, "Results")
+    steps = dict(zip(ids, (500_000, 800_000, 500_000, 500_000), strict=True))
     for env_id in ids:
         cfg = load_ppo_config(REPO / "configs/ppo/ppo_default.yaml", env_id)
-        assert cfg.n_envs == 8 and cfg.n_timesteps == 1_000_000
+        assert cfg.n_envs == 8 and cfg.n_timesteps == steps[env_id]
         assert cfg.hyperparams["batch_size"] == 512 and cfg.hyperparams["n_epochs"] == 5
         assert cfg.hyperparams["n_steps"] == 256 and cfg.hyperparams["learning_rate"] == 3e-4
         assert cfg.hyperparams["gamma"] == 0.99 and cfg.policy_kwargs["net_arch"] == [64, 64]

@@ -104,10 +104,16 @@ def test_interrupt_saves_a_checkpoint_and_resume_continues_the_step_count(tmp_pa
 def test_ctrl_c_in_a_real_process_saves_a_checkpoint(tmp_path):
     """SIGINT to `mobrob train`: exit 130, checkpoint saved, and --resume works from it."""
     runs = tmp_path / "runs"
+    # A process started with SIGINT ignored (as pytest-xdist's workers pass it on) keeps
+    # ignoring it, so Ctrl-C could not reach `mobrob train`: restore Python's handler first.
+    boot = (
+        "import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "sys.argv[0] = 'mobrob'; runpy.run_module('agents.cli', run_name='__main__')"
+    )
     cmd = [
         sys.executable,
-        "-m",
-        "agents.cli",
+        "-c",
+        boot,
         "train",
         "--config",
         str(TINY),
