@@ -116,8 +116,8 @@ class PathFollowEnv(gym.Env):
                 f"got {render_mode!r}"
             )
         self.render_mode = render_mode
-        self.vehicle = make_vehicle(cfg.vehicle.kind, cfg.vehicle.params)
-        self.vehicle_spec: VehicleSpec = self.vehicle.spec
+        # each episode builds its own vehicle (episode.py); the env needs only the spec
+        self.vehicle_spec: VehicleSpec = make_vehicle(cfg.vehicle.kind, cfg.vehicle.params).spec
         self.control_dt = cfg.physics.dt * cfg.substeps  # [s]
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.control_dt)}
         steered = not self.vehicle_spec.can_turn_in_place

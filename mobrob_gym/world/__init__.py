@@ -1,6 +1,6 @@
 """The simulated world: kinematics, vehicles (wheels, motors, encoders), ground, physics, maps."""
 
-# --- physics, vehicles, kinematics (world engineer) -------------------------------------------
+# --- physics, vehicles, kinematics ------------------------------------------------------------
 from .ground import CirclePatch, Ground, RectPatch
 from .kinematics import (
     AckermannOdometry,
@@ -48,7 +48,7 @@ __all__ = [
     "tricycle_step",
 ]
 
-# --- maps (maps engineer: add `from .maps import ...` and `__all__ += [...]` here) ----------
+# --- maps ------------------------------------------------------------------------------------
 from .map_io import load_map, map_from_dict, map_to_dict, save_map
 from .maps import (
     MAP_KINDS,
