@@ -1,4 +1,4 @@
-"""Range-scanner cost: numpy vs pymunk ray casting, per scan, for 8, 16 and 32 beams.
+"""Range-scanner cost: compiled vs numpy vs pymunk ray casting, per scan, for 8, 16 and 32 beams.
 
 Run::
 
@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     for n_beams in (8, 16, 32):
         print(f"-- {n_beams} beams")
-        for backend in ("numpy", "pymunk"):
+        for backend in ("compiled", "numpy", "pymunk"):
             sc = RangeScanner(RangeScannerConfig(n_beams=n_beams, backend=backend), world_map)
             sc.scan_true(poses[0])  # warm the cell cache / space
             print(_line(f"{backend} scan_true", _per_call(sc.scan_true, poses, args.repeats)))
@@ -66,7 +66,7 @@ def main(argv: list[str] | None = None) -> None:
         noise_rng = np.random.default_rng(1)
         print(
             _line(
-                "numpy scan (noise, dropout)",
+                "default (compiled) scan (noise, dropout)",
                 _per_call(lambda p, sc=sc, g=noise_rng: sc.scan(p, g), poses, args.repeats),
             )
         )
@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> None:
             t0 = time.perf_counter()
             sc.scan_exact(poses)
             batch.append((time.perf_counter() - t0) / len(poses) * 1e6)
-        print(_line("numpy scan_exact (batch, per pose)", batch))
+        print(_line("scan_exact (numpy batch, per pose)", batch))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """Summaries of a weighted particle set: mean and covariance, heaviest cluster, the estimate rule.
 
 - :func:`weighted_pose_stats`: weighted mean (circular mean heading) and covariance (heading
-  deviations wrapped about the mean).
+  deviations wrapped about the mean); compiled single passes
+  (:mod:`~mobrob_gym.localisation.mcl_kernels`).
 - :func:`heaviest_cluster`: a boolean mask of the particles in the heaviest mode: a weighted
   (x, y) histogram with cells of ``cell`` [m] over the map bounds, each cell's weight summed
   with its 8 neighbours, the best 3 x 3 block; inside it, a 12-bin (30 deg) heading histogram
@@ -20,24 +21,27 @@ import math
 
 import numpy as np
 
+from mobrob_gym.localisation.mcl_kernels import second_moment, weighted_mean_pose
+
 __all__ = ["heaviest_cluster", "summarise", "weighted_pose_stats"]
 
 _HEADING_BINS = 12
 
 
 def _mean_pose(particles: np.ndarray, w: np.ndarray) -> np.ndarray:
-    total = w.sum()
-    xy = (w @ particles[:, :2]) / total
-    th = particles[:, 2]
-    heading = math.atan2(float(w @ np.sin(th)), float(w @ np.cos(th)))
-    return np.array([xy[0], xy[1], heading])
+    out = np.empty(3)
+    weighted_mean_pose(_f64(particles), _f64(w), out)
+    return out
 
 
 def _second_moment(particles: np.ndarray, w: np.ndarray, about: np.ndarray) -> np.ndarray:
-    dev = particles - about
-    dev[:, 2] = (dev[:, 2] + math.pi) % (2 * math.pi) - math.pi
-    cov = (dev.T * w) @ dev / w.sum()
-    return 0.5 * (cov + cov.T)
+    cov = np.empty((3, 3))
+    second_moment(_f64(particles), _f64(w), _f64(about), cov)
+    return cov
+
+
+def _f64(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def weighted_pose_stats(

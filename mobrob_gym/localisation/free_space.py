@@ -33,6 +33,8 @@ from typing import Any
 
 import numpy as np
 
+from mobrob_gym.localisation.mcl_kernels import first_free
+
 __all__ = ["FreeSpaceSampler", "supports_fast_sampling"]
 
 _FREE, _BLOCKED, _UNKNOWN = 1, 0, 2
@@ -71,6 +73,7 @@ class FreeSpaceSampler:
         area = (xmax - xmin) * (ymax - ymin)
         self.cell = max(float(cell), math.sqrt(area / _MAX_CELLS))
         self._grid: np.ndarray | None = None
+        self._kernel_args: tuple | None = None
         walls = np.asarray(map.walls, dtype=np.float64).reshape(-1, 4)
         ax, ay = walls[:, 0], walls[:, 1]
         ex, ey = walls[:, 2] - ax, walls[:, 3] - ay
@@ -168,15 +171,23 @@ class FreeSpaceSampler:
 
     def _first_free(self, p: np.ndarray, need: int) -> np.ndarray:
         """The free points of a batch in order, enough of them to reach ``need`` if it has
-        that many -- else all of them. Unknown points after the cut are never tested: the
-        sampler returns the first ``need`` free points only."""
-        state = self._states(p, finite=True)
-        ok = state == _FREE
-        cum = np.cumsum(ok)
-        cut = int(np.searchsorted(cum, need)) + 1 if cum[-1] >= need else p.shape[0]
-        unknown = np.flatnonzero(state[:cut] == _UNKNOWN)
-        if unknown.size:
-            ok[unknown] = self._exact(p[unknown])
+        that many -- else all of them (one compiled pass,
+        :func:`~mobrob_gym.localisation.mcl_kernels.first_free`, that stops at the
+        ``need``-th free point; the same answers as :meth:`is_free`)."""
+        if self._grid is None:
+            self._grid = self._build()
+        if self._kernel_args is None:
+            ax, ay, ex, ey, inv_ee = self._wall_k
+            slope = self._edge_k[3]
+            walls = np.ascontiguousarray(np.column_stack([ax, ay, ex, ey]))
+            self._kernel_args = (
+                self._grid, self._x0, self._y0, 1.0 / self.cell, self._nx, self._ny,
+                np.array(self.map.bounds, dtype=np.float64), np.ascontiguousarray(self._edges),
+                np.ascontiguousarray(slope), walls, np.ascontiguousarray(inv_ee), self.clearance,
+            )  # fmt: skip
+        p = np.ascontiguousarray(p, dtype=np.float64)
+        ok = np.zeros(p.shape[0], dtype=np.bool_)
+        cut = first_free(p, int(need), *self._kernel_args, ok)
         return p[:cut][ok[:cut]]
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:

@@ -63,6 +63,7 @@ from mobrob_gym.localisation.config import MclConfig
 from mobrob_gym.localisation.free_space import FreeSpaceSampler, supports_fast_sampling
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
+from mobrob_gym.localisation.mcl_kernels import combine_normalise
 from mobrob_gym.localisation.resampling import get_resampler, systematic_resample_trusted
 from mobrob_gym.localisation.scan_model import ScanLikelihood
 
@@ -359,7 +360,7 @@ class MonteCarloLocaliser(Localiser):
             if ranges is not None:
                 scan_ll = self._scan(p, ranges)
                 if self._scan.n_used:
-                    ll = scan_ll  # float32; promoted to float64 when added to the weights
+                    ll = scan_ll  # the scan model's buffer: read before its next call
                     terms += self._scan.n_used
         sm = self.config.sensors
         gps = reading(readings, "gps") if sm.use_gps else None
@@ -387,13 +388,14 @@ class MonteCarloLocaliser(Localiser):
             terms += m
         if ll is None:
             return
+        ll = np.ascontiguousarray(ll, dtype=np.float64)
         prior = self._logw
-        log_avg = self._normalise(prior + ll)
+        log_avg = self._normalise(prior, ll)
         self.last_temper = 1.0
         floor = self.config.min_ess_fraction * self._p.shape[0]
         if log_avg is not None and self._ess < floor and floor > 1.0:
             self.last_temper = beta = self._temper(prior, ll, floor)
-            log_avg = self._normalise(prior + beta * ll)
+            log_avg = self._normalise(prior, ll, beta)
         if log_avg is not None and terms:
             self._track_likelihood(log_avg / terms)
 
@@ -432,23 +434,27 @@ class MonteCarloLocaliser(Localiser):
         const = -math.log(sm.beacon_range_std * sm.beacon_bearing_std) - _LOG_2PI
         return (-0.5 * (er * er + eb * eb)).sum(axis=1) + idx.size * const, 2 * idx.size
 
-    def _normalise(self, logw: np.ndarray) -> float | None:
-        """Store normalised log-weights; return log of the weighted mean likelihood."""
-        top = float(logw.max())
-        if not math.isfinite(top):  # cannot happen with the z_rand floor; stay usable anyway
+    def _normalise(
+        self, prior: np.ndarray, ll: np.ndarray | None = None, beta: float = 1.0
+    ) -> float | None:
+        """Store ``prior + beta * ll`` normalised as the log-weights (compiled:
+        :func:`~mobrob_gym.localisation.mcl_kernels.combine_normalise`); return the log of
+        the weighted mean likelihood, or None (and a uniform, degenerate belief) when no
+        particle has a finite log-weight."""
+        n = prior.shape[0]
+        if ll is None:
+            ll = np.zeros(n)
+        logw, w = np.empty(n), np.empty(n)
+        log_total, ess = combine_normalise(prior, ll, float(beta), logw, w)
+        if not math.isfinite(log_total):  # cannot happen with the z_rand floor; stay usable
             self._set(self._p)
             self._degenerate = True
             return None
-        e = np.exp(logw - top)
-        total = float(e.sum())
-        log_total = top + math.log(total)
-        logw -= log_total
-        e *= 1.0 / total
-        self._logw, self._w = logw, e
-        self._ess = float(1.0 / (e @ e))
+        self._logw, self._w = logw, w
+        self._ess = float(ess)
         self._estimate = None
         self._degenerate = False
-        return log_total
+        return float(log_total)
 
     def _track_likelihood(self, log_avg: float) -> None:
         cfg = self.config

@@ -11,15 +11,13 @@ Used beams: finite readings with ``0 <= r < max_range`` (max-range readings carr
 and are skipped, as ROS AMCL's likelihood-field model does), thinned to at most ``max_beams``
 evenly spaced beams (0: all).
 
-How it is fast (N=300, B=16 in a few tens of microseconds): the end points in grid units of all
-particles and beams come out of one float32 matrix product ``[px, py, cos, sin] (N, 4) @ M (4,
-2B)``, with ``M`` built from the per-beam ``r cos a`` and ``r sin a`` (no trigonometry on an
-``(N, B)`` array); truncation to int32 gives cell indices; ``iy * nx + ix`` indexes one flat
-float32 table with ``np.take(..., mode="clip")``; every step writes into preallocated buffers
-(``out=``). The grid's margin is ``max_range`` plus two cells, so the end points of every
-particle inside the map bounds fall on the grid and need no clipping; ``mode="clip"`` only keeps
-the lookups of particles far outside the bounds (or non-finite) inside the table, where they
-read some wrong but finite cell (such particles see the walls at the wrong distances anyway).
+How it is fast (N=300, B=16 in about ten microseconds): the per-beam end points in the robot
+frame ``(r_b cos a_b, r_b sin a_b)`` are computed once per scan, then one compiled pass
+(:func:`mobrob_gym.localisation.mcl_kernels.scan_loglik`) takes one sine and cosine per particle,
+the end points' grid cells (truncated grid coordinates, each clamped into the grid, like
+``LikelihoodField.cell_index``) and sums the flat float32 table in float64. An end point off the
+grid (a particle far outside the map's bounds, or a non-finite one) reads a border cell: some
+wrong but finite value (such particles see the walls at the wrong distances anyway).
 """
 
 from __future__ import annotations
@@ -27,12 +25,16 @@ from __future__ import annotations
 import numpy as np
 
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
+from mobrob_gym.localisation.mcl_kernels import scan_loglik
 
 __all__ = ["ScanLikelihood"]
 
 
 class ScanLikelihood:
-    """Per-particle scan log-likelihood ``(N,)`` through a likelihood field (see module doc)."""
+    """Per-particle scan log-likelihood ``(N,)`` through a likelihood field (see module doc).
+
+    ``capacity``: particles the output buffer holds before it grows (it grows on demand).
+    """
 
     def __init__(
         self,
@@ -55,42 +57,14 @@ class ScanLikelihood:
         else:
             self.beam_subset = np.arange(angles.size)
         self._subsampled = self.beam_subset.size < angles.size
-        res = field.resolution
-        self._inv_res = 1.0 / res
-        c, s = np.cos(angles[self.beam_subset]), np.sin(angles[self.beam_subset])
-        self._rot = np.column_stack([c, -s, s, c]) / res
-        self._templates: dict[int, np.ndarray] = {}
-        x0, y0 = field.origin
-        self._x0, self._y0 = x0, y0
-        self._ones = np.ones(self.beam_subset.size, dtype=np.float32)
-        self._nx = int(field.shape[1])
-        self._table = field.log_table
+        self._cos = np.cos(angles[self.beam_subset])
+        self._sin = np.sin(angles[self.beam_subset])
+        self._x0, self._y0 = (float(v) for v in field.origin)
+        self._inv_res = 1.0 / float(field.resolution)
+        self._ny, self._nx = (int(v) for v in field.shape)
+        self._table = np.ascontiguousarray(field.log_table, dtype=np.float32)
         self.n_used = 0
-        self._alloc(capacity)
-
-    def _alloc(self, capacity: int) -> None:
-        b = self.beam_subset.size
-        self._capacity = capacity
-        # rows: x, y [m], cos(th), sin(th), 1 (multiplies the grid-origin offset column of M)
-        self._a = np.empty((5, capacity), dtype=np.float32)
-        self._a[4] = 1.0
-        # flat buffers, reshaped per call, so every view is C-contiguous (BLAS-friendly)
-        self._g = np.empty(2 * b * capacity, dtype=np.float32)
-        self._gi = np.empty(2 * b * capacity, dtype=np.int64)
-        self._vals = np.empty(b * capacity, dtype=np.float32)
-
-    def _matrix(self, b: int) -> np.ndarray:
-        """The (2b, 5) float32 matrix for ``b`` beams, constant columns filled in (cached)."""
-        m = self._templates.get(b)
-        if m is None:
-            inv = self._inv_res
-            m = np.zeros((2 * b, 5), dtype=np.float32)
-            m[:b, 0] = inv
-            m[b:, 1] = inv
-            m[:b, 4] = -self._x0 * inv
-            m[b:, 4] = -self._y0 * inv
-            self._templates[b] = m
-        return m
+        self._out = np.empty(max(1, int(capacity)))
 
     def used_beams(self, ranges: np.ndarray) -> np.ndarray:
         """Indexes (into the full scan) of the beams that carry an end point."""
@@ -98,9 +72,10 @@ class ScanLikelihood:
         return self.beam_subset[(r >= 0.0) & (r < self.max_range)]
 
     def __call__(self, particles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
-        """Log-likelihood ``(N,)`` of the scan for each particle ``(N, 3)`` (float32).
+        """Log-likelihood ``(N,)`` (float64) of the scan for each particle ``(N, 3)``.
 
         Sets ``self.n_used``, the number of beams that carried an end point (0: all zeros).
+        The result is a view of a buffer that the next call overwrites: copy it to keep it.
         """
         r = np.asarray(ranges, dtype=np.float64)
         if r.shape != (self.n_beams,):
@@ -108,30 +83,20 @@ class ScanLikelihood:
         if self._subsampled:
             r = r[self.beam_subset]
         ok = (r >= 0.0) & (r < self.max_range)  # False for NaN and inf too
-        b = np.count_nonzero(ok)
-        self.n_used = int(b)
-        n = particles.shape[0]
+        b = int(np.count_nonzero(ok))
+        self.n_used = b
+        p = np.ascontiguousarray(particles, dtype=np.float64)
+        n = p.shape[0]
         if b == 0:
-            return np.zeros(n, dtype=np.float32)
-        if n > self._capacity:
-            self._alloc(max(n, 2 * self._capacity))
-        # per beam [r cos a, -r sin a, r sin a, r cos a] / resolution
-        q = r[:, None] * self._rot
+            return np.zeros(n)
+        if n > self._out.shape[0]:
+            self._out = np.empty(max(n, 2 * self._out.shape[0]))
         if b < r.size:
-            q = q[ok]
-        m = self._matrix(b)
-        m.reshape(2, b, 5)[:, :, 2:4] = q.reshape(b, 2, 2).transpose(1, 0, 2)
-        a = self._a[:, :n]
-        np.copyto(a[:3], particles.T, casting="same_kind")
-        np.sin(a[2], out=a[3])
-        np.cos(a[2], out=a[2])
-        g = self._g[: 2 * b * n].reshape(2 * b, n)
-        np.matmul(m, a, out=g)  # rows :b grid x, rows b: grid y of every end point
-        gi = self._gi[: 2 * b * n].reshape(2 * b, n)
-        np.copyto(gi, g, casting="unsafe")  # truncation == floor on the (non-negative) grid
-        flat = gi[b:]
-        flat *= self._nx
-        flat += gi[:b]
-        vals = self._vals[: b * n].reshape(b, n)
-        np.take(self._table, flat, out=vals, mode="clip")
-        return self._ones[:b] @ vals
+            bx, by = r[ok] * self._cos[ok], r[ok] * self._sin[ok]
+        else:
+            bx, by = r * self._cos, r * self._sin
+        out = self._out[:n]
+        scan_loglik(
+            p, bx, by, self._x0, self._y0, self._inv_res, self._nx, self._ny, self._table, out
+        )
+        return out

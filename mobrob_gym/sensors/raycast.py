@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-__all__ = ["NumpyRayCaster", "as_walls", "cast_rays", "wall_table"]
+__all__ = ["NumpyRayCaster", "as_walls", "cast_rays", "near_cell_walls", "wall_table"]
 
 _MAX_CACHED_CELLS = 4096  # cells kept before the cache is cleared [-]
 
@@ -122,6 +122,22 @@ def cast_rays(
     return out[0] if single else out
 
 
+def near_cell_walls(
+    walls: np.ndarray, key: tuple[int, int], cell_size: float, max_range: float
+) -> np.ndarray:
+    """Mask ``(W,)`` of the walls within ``max_range`` [m] of any point of the square cell
+    ``key`` (integer cell coordinates, side ``cell_size`` [m]): within ``max_range`` plus the
+    half-diagonal of the cell's centre (a beam from inside the cell can reach no other)."""
+    h = cell_size
+    cx, cy = (key[0] + 0.5) * h, (key[1] + 0.5) * h
+    w = walls
+    ex, ey = w[:, 2] - w[:, 0], w[:, 3] - w[:, 1]
+    ee = np.maximum(ex * ex + ey * ey, 1e-300)
+    t = np.clip(((cx - w[:, 0]) * ex + (cy - w[:, 1]) * ey) / ee, 0.0, 1.0)
+    gap = np.hypot(w[:, 0] + t * ex - cx, w[:, 1] + t * ey - cy)  # cell centre to wall
+    return gap <= max_range + h * math.sqrt(0.5) + 1e-9
+
+
 class NumpyRayCaster:
     """Ray caster for one beam fan against fixed walls, with a per-cell nearby-wall cache.
 
@@ -149,14 +165,7 @@ class NumpyRayCaster:
 
     def _cell(self, key: tuple[int, int]) -> tuple[np.ndarray, int]:
         """Walls near cell ``key`` as ``(G (6, 2n) contiguous, n)``."""
-        h = self.cell_size
-        cx, cy = (key[0] + 0.5) * h, (key[1] + 0.5) * h
-        w = self.walls
-        ex, ey = w[:, 2] - w[:, 0], w[:, 3] - w[:, 1]
-        ee = np.maximum(ex * ex + ey * ey, 1e-300)
-        t = np.clip(((cx - w[:, 0]) * ex + (cy - w[:, 1]) * ey) / ee, 0.0, 1.0)
-        gap = np.hypot(w[:, 0] + t * ex - cx, w[:, 1] + t * ey - cy)  # cell centre to wall
-        near = gap <= self.max_range + h * math.sqrt(0.5) + 1e-9
+        near = near_cell_walls(self.walls, key, self.cell_size, self.max_range)
         g = np.ascontiguousarray(self._table[:, :, near])
         n = g.shape[2]
         if len(self._cells) >= _MAX_CACHED_CELLS:

@@ -13,10 +13,11 @@ within ``max_range`` reads exactly ``max_range`` (no noise: "no return"). A hit 
 noise of std ``range_std`` [m] and is clipped to ``[0, max_range]``. With probability
 ``dropout_prob`` a beam (hit or not) drops out and reads ``max_range``.
 
-Two ray casters compute the noise-free ranges: the vectorised numpy one
-(:mod:`mobrob_gym.sensors.raycast`, the default: about 12 us for 16 beams against 200 walls)
-and pymunk's ``segment_query_first`` (:mod:`mobrob_gym.sensors.raycast_pymunk`, about 3x
-slower for 16 beams); ``benchmarks/bench_scanner.py`` measures both.
+Three ray casters compute the noise-free ranges (``backend``): a compiled loop
+(:mod:`mobrob_gym.sensors.raycast_compiled`, the default), the vectorised numpy one
+(:mod:`mobrob_gym.sensors.raycast`, about 12 us for 16 beams against 200 walls) and pymunk's
+``segment_query_first`` (:mod:`mobrob_gym.sensors.raycast_pymunk`, about 3x slower than numpy for
+16 beams); they agree to 1e-9 m (tested); ``benchmarks/bench_scanner.py`` measures all three.
 """
 
 from __future__ import annotations
@@ -30,11 +31,12 @@ import numpy as np
 
 from mobrob_gym.config import check_in_range, check_nonneg, check_positive
 from mobrob_gym.sensors.raycast import NumpyRayCaster, cast_rays
+from mobrob_gym.sensors.raycast_compiled import CompiledRayCaster
 from mobrob_gym.sensors.raycast_pymunk import PymunkRayCaster
 
 __all__ = ["RangeScanner", "RangeScannerConfig", "beam_angles_for"]
 
-BACKENDS = ("numpy", "pymunk")
+BACKENDS = ("compiled", "numpy", "pymunk")
 
 
 @dataclass(frozen=True)
@@ -46,7 +48,7 @@ class RangeScannerConfig:
     max_range: float = 4.0  # readings are clipped to this [m]
     range_std: float = 0.02  # Gaussian noise on a hit [m]
     dropout_prob: float = 0.0  # chance that a beam reads max_range [-]
-    backend: str = "numpy"  # ray caster: "numpy" (faster) or "pymunk"
+    backend: str = "compiled"  # ray caster: "compiled" (fastest), "numpy" or "pymunk"
 
     def __post_init__(self) -> None:
         if isinstance(self.n_beams, bool) or not isinstance(self.n_beams, int | np.integer):
@@ -92,7 +94,11 @@ class RangeScanner:
         self.beam_angles.setflags(write=False)
         self.max_range = config.max_range
         self.n_beams = config.n_beams
-        caster = NumpyRayCaster if config.backend == "numpy" else PymunkRayCaster
+        caster = {
+            "compiled": CompiledRayCaster,
+            "numpy": NumpyRayCaster,
+            "pymunk": PymunkRayCaster,
+        }[config.backend]
         self.caster = caster(self.walls, self.beam_angles, self.max_range)
         self._cast = self.caster.cast
 

@@ -33,6 +33,7 @@ import numpy as np
 
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import check_positive
+from mobrob_gym.jit import kernel
 
 __all__ = [
     "AckermannOdometry",
@@ -55,14 +56,25 @@ _TWO_PI = 2.0 * math.pi
 def _advance(poses: np.ndarray, d_forward: ArrayLike, d_theta: ArrayLike) -> np.ndarray:
     """Seed update: theta += d_theta; then x, y += d_forward * (cos, sin)(new theta).
 
-    Hot path of MCL (N = 300 particles every step): no broadcasting helpers when the
-    increments match the poses, the heading wrapped in place (``wrap_angle``'s arithmetic).
+    Hot path of MCL (N = 300 particles every step): (N, 3) float64 poses with (N,) float64
+    increments go through one compiled pass (:func:`advance_poses`); other shapes broadcast
+    in numpy, the heading wrapped in place (``wrap_angle``'s arithmetic).
     """
     p = poses if type(poses) is np.ndarray and poses.dtype == np.float64 else None
     if p is None:
         p = np.asarray(poses, dtype=float)
     if p.shape[-1] != 3 or p.ndim not in (1, 2):
         raise ValueError(f"poses must have shape (3,) or (N, 3) [m, m, rad], got {p.shape}")
+    if (
+        p.ndim == 2
+        and type(d_forward) is np.ndarray
+        and type(d_theta) is np.ndarray
+        and d_forward.shape == d_theta.shape == p.shape[:1]
+        and d_forward.dtype == d_theta.dtype == np.float64
+    ):
+        out = np.empty(p.shape)
+        advance_poses(p, d_forward, d_theta, out)
+        return out
     theta = p[..., 2] + d_theta
     lead = theta.shape
     shape = p.shape if lead == p.shape[:-1] else np.broadcast_shapes(p.shape, (*lead, 3))
@@ -77,6 +89,16 @@ def _advance(poses: np.ndarray, d_forward: ArrayLike, d_theta: ArrayLike) -> np.
     else:
         out[..., 2] = wrap_angle(theta)
     return out
+
+
+@kernel
+def advance_poses(p, d_forward, d_theta, out):  # pragma: no cover - compiled
+    """:func:`_advance` for ``p`` (N, 3) and increments (N,), into ``out`` (N, 3)."""
+    for i in range(p.shape[0]):
+        th = p[i, 2] + d_theta[i]
+        out[i, 0] = p[i, 0] + d_forward[i] * math.cos(th)
+        out[i, 1] = p[i, 1] + d_forward[i] * math.sin(th)
+        out[i, 2] = (th + _PI) % _TWO_PI - _PI
 
 
 def diff_drive_step(

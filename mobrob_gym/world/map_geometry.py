@@ -9,7 +9,8 @@
 - :func:`offset_rings`: the boundary of the set of points within ``d`` of a centre line (the
   corridor walls of :func:`mobrob_gym.world.map_generators.corridor_map`).
 
-All vectorised numpy; big point-by-segment products are chunked (``_CHUNK`` pairs per block).
+All vectorised numpy (big point-by-segment products chunked, ``_CHUNK`` pairs per block) but
+the nearest-segment distance, a compiled loop (``mobrob_gym.jit.kernel``).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from mobrob_gym.config import check_positive
+from mobrob_gym.jit import kernel
 
 __all__ = [
     "bounds_around",
@@ -48,9 +50,11 @@ _CHUNK = 1_000_000  # pair entries per vectorised block [-]
 def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
     """Distance ``(M,)`` [m] from each point ``(M, 2)`` to the nearest segment ``(S, 4)``.
 
-    ``inf`` where there are no segments. Vectorised, chunked over points.
+    ``inf`` where there are no segments. One compiled pass over points x segments
+    (:func:`_nearest_segment_distance`; the numpy expression it replaced is the reference in
+    ``tests/world/test_maps.py``).
     """
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
     s = np.asarray(segments, dtype=np.float64).reshape(-1, 4)
     out = np.full(p.shape[0], np.inf)
     if s.shape[0] == 0 or p.shape[0] == 0:
@@ -59,14 +63,35 @@ def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarr
     ex, ey = s[:, 2] - ax, s[:, 3] - ay
     ee = ex * ex + ey * ey
     inv_ee = np.divide(1.0, ee, out=np.zeros_like(ee), where=ee > 0)
-    step = max(1, _CHUNK // s.shape[0])
-    for i in range(0, p.shape[0], step):
-        wx = p[i : i + step, :1] - ax
-        wy = p[i : i + step, 1:] - ay
-        t = np.clip((wx * ex + wy * ey) * inv_ee, 0.0, 1.0)
-        dx, dy = wx - t * ex, wy - t * ey
-        out[i : i + step] = np.sqrt((dx * dx + dy * dy).min(axis=1))
+    k = np.ascontiguousarray(np.column_stack((ax, ay, ex, ey, inv_ee)))
+    _nearest_segment_distance(p, k, out)
     return out
+
+
+@kernel
+def _nearest_segment_distance(p, k, out):  # pragma: no cover - compiled
+    """``out[i]`` = distance from ``p[i]`` to the nearest segment of ``k`` (S, 5) rows
+    ``[ax, ay, ex, ey, 1 / |e|^2 (0 for a point)]``: start, direction, inverse squared length."""
+    for i in range(p.shape[0]):
+        px = p[i, 0]
+        py = p[i, 1]
+        if px != px or py != py:  # NaN, as numpy's expression gives
+            out[i] = math.nan
+            continue
+        best = math.inf
+        for j in range(k.shape[0]):
+            wx = px - k[j, 0]
+            wy = py - k[j, 1]
+            ex = k[j, 2]
+            ey = k[j, 3]
+            t = (wx * ex + wy * ey) * k[j, 4]
+            t = min(max(t, 0.0), 1.0)
+            dx = wx - t * ex
+            dy = wy - t * ey
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best = d2
+        out[i] = math.sqrt(best)
 
 
 def ring_edges(rings: Sequence[np.ndarray]) -> np.ndarray:

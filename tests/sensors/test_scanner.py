@@ -18,7 +18,7 @@ def _beam(scanner: RangeScanner, angle: float) -> int:
     return int(np.argmin(np.abs(np.angle(np.exp(1j * (scanner.beam_angles - angle))))))
 
 
-@pytest.mark.parametrize("backend", ["numpy", "pymunk"])
+@pytest.mark.parametrize("backend", ["compiled", "numpy", "pymunk"])
 def test_square_room_analytic_ranges(backend):
     cfg = RangeScannerConfig(n_beams=16, max_range=4.0, range_std=0.0, backend=backend)
     sc = RangeScanner(cfg, ROOM)
@@ -39,7 +39,7 @@ def test_square_room_analytic_ranges(backend):
 
 def test_max_range_when_nothing_is_hit():
     for walls in (np.zeros((0, 4)), ROOM * 10.0):
-        for backend in ("numpy", "pymunk"):
+        for backend in ("compiled", "numpy", "pymunk"):
             sc = RangeScanner(RangeScannerConfig(max_range=4.0, backend=backend), walls)
             assert np.all(sc.scan(np.array([0.3, 0.1, 1.0]), np.random.default_rng(0)) == 4.0)
         assert np.all(
@@ -47,7 +47,7 @@ def test_max_range_when_nothing_is_hit():
         )
     # no hit reads max_range exactly, whatever its value (no 1 / (1 / r) rounding)
     for top in (3.7, 49.0, 0.1 + 0.2, 7.3):
-        for backend in ("numpy", "pymunk"):
+        for backend in ("compiled", "numpy", "pymunk"):
             sc = RangeScanner(RangeScannerConfig(max_range=top, backend=backend), ROOM * 100)
             assert np.all(sc.scan_true(np.zeros(3)) == top)
             assert np.all(sc.scan(np.zeros(3), np.random.default_rng(0)) == top)
@@ -59,15 +59,18 @@ def test_max_range_when_nothing_is_hit():
 
 
 @pytest.mark.parametrize("n_beams", [8, 16, 33])
-def test_numpy_and_pymunk_agree_on_a_corridor_map(n_beams):
+def test_the_three_backends_agree_on_a_corridor_map(n_beams):
     m = corridor_map(make_track("figure_eight"), 1.0)
     rng = np.random.default_rng(1)
     poses = np.column_stack((m.free_space_sample(rng, 200), rng.uniform(-np.pi, np.pi, 200)))
     a = RangeScanner(RangeScannerConfig(n_beams=n_beams, backend="numpy"), m)
     b = RangeScanner(RangeScannerConfig(n_beams=n_beams, backend="pymunk"), m)
+    c = RangeScanner(RangeScannerConfig(n_beams=n_beams, backend="compiled"), m)
     ra = np.array([a.scan_true(p) for p in poses])
     rb = np.array([b.scan_true(p) for p in poses])
+    rc = np.array([c.scan_true(p) for p in poses])
     np.testing.assert_allclose(ra, rb, atol=1e-9)
+    np.testing.assert_allclose(rc, ra, atol=1e-9)
     np.testing.assert_allclose(a.scan_exact(poses), ra, atol=1e-9)
     assert (ra < a.max_range).mean() > 0.5  # the test is not all max-range readings
     assert ra.min() > 0.0

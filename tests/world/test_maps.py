@@ -317,3 +317,21 @@ def test_ring_helpers():
     dense = np.column_stack((np.linspace(0, 1, 11), np.zeros(11)))
     ring = np.vstack((dense, [[1.0, 1.0], [0.0, 1.0]]))
     assert simplify_ring(ring, 1e-6).shape == (4, 2)  # collinear points dropped
+
+
+def test_point_segment_distance_matches_the_numpy_expression():
+    rng = np.random.default_rng(7)
+    segs = rng.uniform(-3, 3, (57, 4))
+    segs[5, 2:] = segs[5, :2]  # a zero-length segment (a point)
+    pts = rng.uniform(-4, 4, (400, 2))
+    ax, ay = segs[:, 0], segs[:, 1]
+    ex, ey = segs[:, 2] - ax, segs[:, 3] - ay
+    ee = ex * ex + ey * ey
+    inv = np.divide(1.0, ee, out=np.zeros_like(ee), where=ee > 0)
+    wx, wy = pts[:, :1] - ax, pts[:, 1:] - ay
+    t = np.clip((wx * ex + wy * ey) * inv, 0.0, 1.0)
+    want = np.sqrt(((wx - t * ex) ** 2 + (wy - t * ey) ** 2).min(axis=1))
+    assert np.array_equal(point_segment_distance(pts, segs), want)
+    assert np.all(np.isinf(point_segment_distance(pts, np.zeros((0, 4)))))
+    assert np.isnan(point_segment_distance(np.array([[np.nan, 0.0]]), segs)[0])
+    assert point_segment_distance(np.array([[0.0, 1.0]]), ROOM)[0] == pytest.approx(1.0)

@@ -1,0 +1,224 @@
+"""Compiled inner loops of MCL (``mobrob_gym.jit.kernel``): one pass over the particles each.
+
+Each replaces a chain of small numpy calls whose cost was mostly call overhead at N = 300
+(``benchmarks/bench_mcl.py``, BENCHMARKS.md). Every kernel has a numpy reference that a test
+compares it with (``tests/localisation/test_mcl_kernels.py``):
+
+- :func:`scan_loglik` -- the scan model's sum over beams of the likelihood-field table at
+  each particle's beam end points (reference: the ``(N, B)`` numpy expression);
+- :func:`combine_normalise` -- ``logw = prior + beta * ll`` normalised (logsumexp), the
+  weights, their ESS and the log of the weighted mean likelihood;
+- :func:`weighted_mean_pose`, :func:`second_moment` -- :mod:`belief`'s summaries;
+- :func:`systematic_pick` -- systematic resampling's search (``np.searchsorted`` on the
+  cumulative weights, side right).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mobrob_gym.jit import kernel
+
+__all__ = [
+    "combine_normalise",
+    "scan_loglik",
+    "second_moment",
+    "systematic_pick",
+    "weighted_mean_pose",
+]
+
+
+@kernel
+def scan_loglik(p, bx, by, x0, y0, inv_res, nx, ny, table, out):  # pragma: no cover - compiled
+    """``out[i] = sum_b table[iy * nx + ix]`` at particle ``i``'s beam end points.
+
+    ``p`` (N, 3) poses [m, m, rad]; ``bx``, ``by`` (B,) the used beams' end points in the
+    robot frame [m]; grid origin ``x0``, ``y0`` [m], ``inv_res`` [1/m], ``nx`` x ``ny`` cells;
+    ``table`` flat float32 (ny * nx,); ``out`` (N,) float64. Cell indexes are the truncated
+    grid coordinates, each clamped into the grid (an end point off the grid, or NaN, reads a
+    border cell: such a particle is far outside the map's bounds anyway).
+    """
+    n = p.shape[0]
+    nb = bx.shape[0]
+    xmax = nx - 1.0
+    ymax = ny - 1.0
+    for i in range(n):
+        c = math.cos(p[i, 2])
+        s = math.sin(p[i, 2])
+        gx0 = (p[i, 0] - x0) * inv_res
+        gy0 = (p[i, 1] - y0) * inv_res
+        acc = 0.0
+        for b in range(nb):
+            gx = gx0 + (c * bx[b] - s * by[b]) * inv_res
+            gy = gy0 + (s * bx[b] + c * by[b]) * inv_res
+            if not gx > 0.0:  # also NaN
+                gx = 0.0
+            elif gx > xmax:
+                gx = xmax
+            if not gy > 0.0:
+                gy = 0.0
+            elif gy > ymax:
+                gy = ymax
+            acc += table[int(gy) * nx + int(gx)]
+        out[i] = acc
+
+
+@kernel
+def combine_normalise(prior, ll, beta, logw, w):  # pragma: no cover - compiled
+    """``logw = prior + beta * ll`` normalised to log-sum 0, ``w = exp(logw)``.
+
+    Returns ``(log_total, ess)``: the log of ``sum(exp(prior + beta ll))`` (the weighted mean
+    likelihood when ``prior`` is normalised) and ``1 / sum(w^2)``; ``(-inf, 0)`` without any
+    finite entry (``logw`` and ``w`` are then left unnormalised).
+    """
+    n = prior.shape[0]
+    top = -math.inf
+    for i in range(n):
+        v = prior[i] + beta * ll[i]
+        logw[i] = v
+        if v > top:
+            top = v
+    if not (top > -math.inf and top < math.inf):
+        return -math.inf, 0.0
+    total = 0.0
+    for i in range(n):
+        e = math.exp(logw[i] - top)
+        w[i] = e
+        total += e
+    log_total = top + math.log(total)
+    inv = 1.0 / total
+    sq = 0.0
+    for i in range(n):
+        logw[i] -= log_total
+        wi = w[i] * inv
+        w[i] = wi
+        sq += wi * wi
+    return log_total, 1.0 / sq
+
+
+@kernel
+def weighted_mean_pose(p, w, out):  # pragma: no cover - compiled
+    """``out`` (3,) = weighted mean x, y and the circular mean heading of ``p`` (N, 3)."""
+    total = 0.0
+    sx = 0.0
+    sy = 0.0
+    ss = 0.0
+    sc = 0.0
+    for i in range(p.shape[0]):
+        wi = w[i]
+        total += wi
+        sx += wi * p[i, 0]
+        sy += wi * p[i, 1]
+        ss += wi * math.sin(p[i, 2])
+        sc += wi * math.cos(p[i, 2])
+    out[0] = sx / total
+    out[1] = sy / total
+    out[2] = math.atan2(ss, sc)
+
+
+@kernel
+def second_moment(p, w, about, cov):  # pragma: no cover - compiled
+    """``cov`` (3, 3) = weighted second moment of ``p`` about ``about`` (heading wrapped)."""
+    two_pi = 2.0 * math.pi
+    acc = np.zeros(6)
+    total = 0.0
+    for i in range(p.shape[0]):
+        wi = w[i]
+        dx = p[i, 0] - about[0]
+        dy = p[i, 1] - about[1]
+        dt = (p[i, 2] - about[2] + math.pi) % two_pi - math.pi
+        total += wi
+        acc[0] += wi * dx * dx
+        acc[1] += wi * dx * dy
+        acc[2] += wi * dx * dt
+        acc[3] += wi * dy * dy
+        acc[4] += wi * dy * dt
+        acc[5] += wi * dt * dt
+    inv = 1.0 / total
+    cov[0, 0] = acc[0] * inv
+    cov[0, 1] = cov[1, 0] = acc[1] * inv
+    cov[0, 2] = cov[2, 0] = acc[2] * inv
+    cov[1, 1] = acc[3] * inv
+    cov[1, 2] = cov[2, 1] = acc[4] * inv
+    cov[2, 2] = acc[5] * inv
+
+
+@kernel
+def systematic_pick(w, u, out):  # pragma: no cover - compiled
+    """Systematic resampling's indexes ``out`` (n,) for weights ``w`` (n,) (any positive sum)
+    and one ``u`` in [0, 1): index ``j`` is the first ``i`` with ``cumsum(w)[i] / sum(w) > (u +
+    j) / n`` (the last index where round-off leaves none)."""
+    n = w.shape[0]
+    total = 0.0
+    for i in range(n):
+        total += w[i]
+    inv = 1.0 / total
+    i = 0
+    cum = w[0] * inv
+    for j in range(out.shape[0]):
+        pos = (u + j) / n
+        while cum <= pos and i < n - 1:
+            i += 1
+            cum += w[i] * inv
+        out[j] = i
+
+
+@kernel
+def first_free(
+    p, need, grid, x0, y0, inv_h, nx, ny, bounds, edges, slope, walls, inv_ee, clearance, ok
+):  # pragma: no cover - compiled
+    """Free-space test of points ``p`` (M, 2) in order until ``need`` are free.
+
+    ``ok[i]`` (M,) is set for the points tested; returns ``cut``, the number tested (``M`` when
+    fewer than ``need`` are free). A point is first looked up in the classification ``grid``
+    (flat int8, ``iy * nx + ix``; 1 free, 0 blocked, 2 unknown; origin ``x0``, ``y0``, inverse
+    cell side ``inv_h``), out of ``bounds`` (xmin, ymin, xmax, ymax) it is blocked; an unknown
+    one gets :class:`~mobrob_gym.localisation.free_space.FreeSpaceSampler`'s exact test: inside
+    the region (even-odd crossings of ``edges`` (E, 4) with precomputed ``slope`` (E,); no
+    edges: everywhere) and farther than ``clearance`` [m] from every wall (``walls`` (W, 4)
+    ``[x, y, ex, ey]`` start and direction, ``inv_ee`` (W,) their inverse squared length).
+    """
+    m = p.shape[0]
+    found = 0
+    for i in range(m):
+        x = p[i, 0]
+        y = p[i, 1]
+        free = False
+        if x > bounds[0] and x < bounds[2] and y > bounds[1] and y < bounds[3]:
+            ix = min(max(int((x - x0) * inv_h), 0), nx - 1)
+            iy = min(max(int((y - y0) * inv_h), 0), ny - 1)
+            state = grid[iy * nx + ix]
+            if state == 1:
+                free = True
+            elif state == 2:
+                inside = True
+                if edges.shape[0]:
+                    crossings = 0
+                    for k in range(edges.shape[0]):
+                        if (edges[k, 1] > y) != (edges[k, 3] > y) and x < edges[k, 0] + (
+                            y - edges[k, 1]
+                        ) * slope[k]:
+                            crossings += 1
+                    inside = crossings % 2 == 1
+                if inside and walls.shape[0]:
+                    best = math.inf
+                    for k in range(walls.shape[0]):
+                        wx = x - walls[k, 0]
+                        wy = y - walls[k, 1]
+                        t = (wx * walls[k, 2] + wy * walls[k, 3]) * inv_ee[k]
+                        t = min(max(t, 0.0), 1.0)
+                        dx = wx - t * walls[k, 2]
+                        dy = wy - t * walls[k, 3]
+                        d2 = dx * dx + dy * dy
+                        if d2 < best:
+                            best = d2
+                    inside = math.sqrt(best) > clearance
+                free = inside
+        ok[i] = free
+        if free:
+            found += 1
+            if found >= need:
+                return i + 1
+    return m

@@ -1,0 +1,96 @@
+"""Compiled ray casting (``mobrob_gym.jit.kernel``): the range scanner's default backend.
+
+Same geometry as :mod:`mobrob_gym.sensors.raycast` (the numpy backend, its reference in the
+tests): a beam from ``o`` along the unit direction ``u`` hits wall ``p + t e`` (``0 <= t <= 1``)
+at range ``r = cross(p - o, e) / cross(u, e)`` when ``r >= 0`` and ``t = cross(p - o, u) /
+cross(u, e)`` is in ``[0, 1]``; the reading is the smallest such ``r`` below ``max_range``, else
+exactly ``max_range``. Walls parallel to the beam (``cross(u, e) = 0``) are never hit.
+
+One loop over beams x nearby walls, with the same per-cell cache of nearby walls as the numpy
+caster (:func:`~mobrob_gym.sensors.raycast.near_cell_walls`): about 2-4 us for 16 beams, where
+the numpy caster's matrix products and reductions cost 12-25 us (``benchmarks/bench_scanner.py``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mobrob_gym.jit import kernel
+from mobrob_gym.sensors.raycast import as_walls, near_cell_walls
+
+__all__ = ["CompiledRayCaster", "cast_fan"]
+
+_MAX_CACHED_CELLS = 4096  # cells kept before the cache is cleared [-]
+
+
+@kernel
+def cast_fan(x, y, theta, cos_b, sin_b, walls, max_range, out):  # pragma: no cover - compiled
+    """Noise-free ranges ``out`` (B,) [m] from ``(x, y)`` at heading ``theta`` for beams at
+    robot-frame angles with cosines ``cos_b`` and sines ``sin_b`` (B,); ``walls`` (W, 4)
+    ``[px, py, ex, ey]``: start point and direction (end minus start) [m]."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    for b in range(cos_b.shape[0]):
+        ux = c * cos_b[b] - s * sin_b[b]
+        uy = s * cos_b[b] + c * sin_b[b]
+        best = max_range
+        for k in range(walls.shape[0]):
+            ex = walls[k, 2]
+            ey = walls[k, 3]
+            den = ux * ey - uy * ex
+            if den == 0.0:
+                continue
+            dx = walls[k, 0] - x
+            dy = walls[k, 1] - y
+            r = (dx * ey - dy * ex) / den
+            if r < 0.0 or r >= best:
+                continue
+            t = (dx * uy - dy * ux) / den
+            if t >= 0.0 and t <= 1.0:
+                best = r
+        out[b] = best
+
+
+class CompiledRayCaster:
+    """Ray caster for one beam fan against fixed walls (compiled; see the module docstring).
+
+    ``cast(x, y, theta) -> (B,)`` noise-free ranges [m], clipped to ``max_range``; a fresh
+    array per call. ``cell_size`` [m] is the side of the nearby-wall cache's cells.
+    """
+
+    def __init__(
+        self,
+        walls: np.ndarray,
+        beam_angles: np.ndarray,
+        max_range: float,
+        cell_size: float = 0.5,
+    ) -> None:
+        self.walls = as_walls(walls)
+        self.beam_angles = np.asarray(beam_angles, dtype=np.float64).ravel().copy()
+        self.max_range = float(max_range)
+        self.cell_size = float(cell_size)
+        self._cos = np.cos(self.beam_angles)
+        self._sin = np.sin(self.beam_angles)
+        w = self.walls
+        self._dirs = np.ascontiguousarray(np.column_stack([w[:, :2], w[:, 2:] - w[:, :2]]))
+        self._cells: dict[tuple[int, int], np.ndarray] = {}
+
+    def _cell(self, key: tuple[int, int]) -> np.ndarray:
+        near = near_cell_walls(self.walls, key, self.cell_size, self.max_range)
+        entry = np.ascontiguousarray(self._dirs[near])
+        if len(self._cells) >= _MAX_CACHED_CELLS:
+            self._cells.clear()
+        self._cells[key] = entry
+        return entry
+
+    def cast(self, x: float, y: float, theta: float) -> np.ndarray:
+        """Noise-free ranges ``(B,)`` [m] from ``(x, y)`` [m] at heading ``theta`` [rad]."""
+        key = (math.floor(x / self.cell_size), math.floor(y / self.cell_size))
+        walls = self._cells.get(key)
+        if walls is None:
+            walls = self._cell(key)
+        out = np.empty(self._cos.shape[0])
+        cast_fan(x, y, theta, self._cos, self._sin, walls, self.max_range, out)
+        return out
