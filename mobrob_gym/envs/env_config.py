@@ -124,10 +124,14 @@ class EpisodeConfig:
     goal_tolerance: float = 0.3  # the path is completed within this of its end [m]
     corridor_margin: float = 0.5  # lost track: |cross-track| > corridor + margin [m]
     terminate_on_collision: bool = True  # a wall contact ends the episode
+    stall_time: float = 10.0  # lost when progress grew < stall_progress in this long; 0: off [s]
+    stall_progress: float = 0.1  # progress that resets the stall clock [m]
 
     def __post_init__(self) -> None:
         check_positive("episode.goal_tolerance", self.goal_tolerance, "m")
         check_nonneg("episode.corridor_margin", self.corridor_margin, "m")
+        check_nonneg("episode.stall_time", self.stall_time, "s")
+        check_nonneg("episode.stall_progress", self.stall_progress, "m")
 
 
 @dataclass(frozen=True)

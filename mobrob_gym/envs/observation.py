@@ -24,7 +24,10 @@ batch of them) back into named fields in physical units, so a baseline reads
 | scan (optional)      | B    | m        | max_range                   | scanner ranges            |
 
 Fields whose range is one-sided (``remaining``, ``loc_std``, ``ess_fraction``, ``scan``) are
-bounded in [0, 1]; the others in [-1, 1].
+bounded in [0, 1]; the others in [-1, 1]. ``remaining`` saturates at ``remaining_range`` (5 m):
+the policy sees the goal coming in the last metres, and not the length of the whole track,
+which would tie a learnt policy to the track lengths it was trained on (a policy trained on
+10 m tracks drove a 21 m figure-eight's first metres differently when it saw 20 m left).
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ class ObservationConfig:
     vertex_range: float = 5.0  # scale of the next-vertex position [m]
     cte_range: float = 2.0  # scale of the cross-track error [m]
     yaw_rate_range: float = 4.0  # scale of the yaw rate [rad/s]
-    remaining_range: float = 20.0  # scale of the remaining path length [m]
+    remaining_range: float = 5.0  # scale of the remaining path length; it saturates here [m]
     std_range: float = 2.0  # scale of the position standard deviations [m]
     include_scan: bool = False  # append the normalised scanner ranges
     mode: str = "flat"  # "flat" (Box) or "dict" (Dict of Boxes, one per field)

@@ -63,7 +63,7 @@ class PathFollowEnv(gym.Env):
     | 21    | speed (encoders)                                  | -1  | 1   | m/s    |
     | 22    | yaw_rate (encoders)                               | -1  | 1   | rad/s  |
     | 23    | steering_angle (measured; 0 for differential)     | -1  | 1   | rad    |
-    | 24    | remaining path length (estimated)                 | 0   | 1   | m      |
+    | 24    | remaining path length (estimated; 1 = 5 m or more) | 0   | 1   | m      |
     | 25-27 | loc_std: std of x, y, theta of the estimate       | 0   | 1   | m, rad |
     | 28    | ess_fraction (MCL; 1 for the other localisers)    | 0   | 1   | -      |
     | 29-30 | prev_action                                       | -1  | 1   | -      |
@@ -74,9 +74,11 @@ class PathFollowEnv(gym.Env):
 
     ## Rewards
 
-    From the true pose, per step: ``10 * progress [m] - 20 * cte^2 - 0.1 * heading_error^2
-    - 0.01 |a|^2 - 0.05 |a - a_prev|^2 - 0.1``, ``-20`` on a collision, ``-20`` on losing the track,
-    ``+20`` on completing the path (weights in ``reward``; terms in ``info["reward_terms"]``).
+    From the true pose, per step: ``10 * progress [m] * band - 20 * cte^2 - 0.1 *
+    heading_error^2 - 0.01 |a|^2 - 0.05 |a - a_prev|^2 - 0.1``, where ``band = max(0, 1 -
+    |cte| / 0.25 m)`` for forward progress (progress pays in full only on the path), ``-20`` on
+    a collision, ``-20`` on losing the track, ``+20`` on completing the path (weights in
+    ``reward``, see :mod:`mobrob_gym.envs.reward`; terms in ``info["reward_terms"]``).
 
     ## Starting State
 
@@ -88,8 +90,12 @@ class PathFollowEnv(gym.Env):
 
     ``terminated``: the path is completed (``info["is_success"]``), a wall collision (if
     ``episode.terminate_on_collision``), the true cross-track error exceeds the corridor
-    half-width plus ``episode.corridor_margin``, or the localiser has no estimate
-    (``info["lost"]``). ``truncated``: the registration's ``max_episode_steps``.
+    half-width plus ``episode.corridor_margin``, the localiser has no estimate, or the robot
+    has stalled: its true progress grew by less than ``episode.stall_progress`` (0.1 m) in the
+    last ``episode.stall_time`` (10 s) (``info["lost"]``, with ``info["off_track"]``,
+    ``info["lost_belief"]``, ``info["stalled"]`` saying which). A stall ends the episode as
+    losing the track does, so standing still is no refuge from the ``lost`` penalty.
+    ``truncated``: the registration's ``max_episode_steps``.
 
     ## Arguments
 
@@ -185,6 +191,8 @@ class PathFollowEnv(gym.Env):
         est = ep.localiser.estimate()
         tracking = cfg.start.localiser_mode == "tracking"
         self._est_track = PathTracker(ep.path, est.pose, s_hint=s_start if tracking else None)
+        self._stall_progress = self._true_track.progress  # progress and time of the last
+        self._stall_t = 0.0  # gain of episode.stall_progress (the stall clock)
         self._speed = 0.0
         self._yaw_rate = 0.0
         readings = ep.sensors.read(0.0, self.control_dt, self._pose, 0.0, ep.sensor_rng)
@@ -245,7 +253,12 @@ class PathFollowEnv(gym.Env):
         success = true.completed(cfg.episode.goal_tolerance)
         off_track = abs(true.offset) > ep.path.corridor + cfg.episode.corridor_margin
         lost_belief = not est.valid
-        lost = (off_track or lost_belief) and not success
+        ec = cfg.episode
+        if true.progress > self._stall_progress + ec.stall_progress:
+            self._stall_progress = true.progress
+            self._stall_t = self._t
+        stalled = ec.stall_time > 0.0 and self._t - self._stall_t > ec.stall_time
+        lost = (off_track or lost_belief or stalled) and not success
         reward, terms = compute_reward(
             cfg.reward,
             progress_delta,
@@ -260,9 +273,7 @@ class PathFollowEnv(gym.Env):
         self._prev_action = (a0, a1)
         terminated = bool(success or lost or (collision and cfg.episode.terminate_on_collision))
         obs = self._observation()
-        info = self._info(
-            collision, success, lost, terms, lost_belief=lost_belief, off_track=off_track
-        )
+        info = self._info(collision, success, lost, terms, lost_belief, off_track, stalled)
         if self.render_mode == "human":
             self.render()
         return obs, float(reward), terminated, False, info
@@ -367,6 +378,7 @@ class PathFollowEnv(gym.Env):
         terms: dict[str, float],
         lost_belief: bool = False,
         off_track: bool = False,
+        stalled: bool = False,
     ) -> dict[str, Any]:
         true_pose = self._pose.copy()
         est_pose = np.array(self._estimate.pose, dtype=np.float64)
@@ -386,6 +398,7 @@ class PathFollowEnv(gym.Env):
             "lost": bool(lost),
             "lost_belief": bool(lost_belief),
             "off_track": bool(off_track),
+            "stalled": bool(stalled),
             "t": self._t,
         }
 

@@ -3,7 +3,8 @@
 Per control step, with true path progress ``ds`` [m], true cross-track error ``e`` [m], true
 heading error ``psi`` [rad], action ``a`` and previous action ``a_prev``::
 
-    progress   = w_progress * ds
+    progress   = w_progress * ds * band(e)   (band(e) = max(0, 1 - |e| / progress_band) when
+                                            ds > 0 and progress_band > 0, else 1)
     cross_track = -w_cross_track * e**2
     heading    = -w_heading * psi**2
     effort     = -w_effort * |a|**2
@@ -14,6 +15,13 @@ heading error ``psi`` [rad], action ``a`` and previous action ``a_prev``::
     success    = +w_success            (on the step that completes the path)
 
 The terms are reported in ``info["reward_terms"]``; their sum is the reward.
+
+``progress_band`` [m] makes progress pay in full only on the path: it shrinks linearly with the
+cross-track error and is worth nothing at ``|e| >= progress_band``. Near the path its slope
+(``w_progress ds / progress_band`` per metre of error) is what rewards centimetre precision; the
+quadratic ``cross_track`` term alone is nearly flat there. Being bounded below by zero, it never
+makes ending the episode early (``lost``) look better than driving on. Going backwards costs the
+full ``w_progress |ds|`` wherever the robot is.
 """
 
 from __future__ import annotations
@@ -42,6 +50,7 @@ class RewardConfig:
     """Reward weights (all >= 0; the sign is part of each term's definition)."""
 
     w_progress: float = 10.0  # per metre of true progress along the path [1/m]
+    progress_band: float = 0.25  # progress pays nothing at this cross-track error; 0: off [m]
     w_cross_track: float = 20.0  # per squared metre of cross-track error [1/m^2]
     w_heading: float = 0.1  # per squared radian of heading error [1/rad^2]
     w_effort: float = 0.01  # per squared unit of action [-]
@@ -70,8 +79,14 @@ def compute_reward(
     """The reward and its terms for one control step (see the module docstring)."""
     a0, a1 = action
     d0, d1 = a0 - prev_action[0], a1 - prev_action[1]
+    band = cfg.progress_band
+    if band > 0.0 and progress_delta > 0.0:
+        scale = 1.0 - abs(cross_track) / band
+        progress = cfg.w_progress * progress_delta * (scale if scale > 0.0 else 0.0)
+    else:
+        progress = cfg.w_progress * progress_delta
     terms = {
-        "progress": cfg.w_progress * progress_delta,
+        "progress": progress,
         "cross_track": -cfg.w_cross_track * cross_track * cross_track,
         "heading": -cfg.w_heading * heading_error * heading_error,
         "effort": -cfg.w_effort * (a0 * a0 + a1 * a1),

@@ -57,14 +57,21 @@ def _advance(poses: np.ndarray, d_forward: ArrayLike, d_theta: ArrayLike) -> np.
     """Seed update: theta += d_theta; then x, y += d_forward * (cos, sin)(new theta).
 
     Hot path of MCL (N = 300 particles every step): (N, 3) float64 poses with (N,) float64
-    increments go through one compiled pass (:func:`advance_poses`); other shapes broadcast
-    in numpy, the heading wrapped in place (``wrap_angle``'s arithmetic).
+    increments go through one compiled pass (:func:`advance_poses`); one pose with scalar
+    increments takes plain floats; other shapes broadcast in numpy, the heading wrapped in
+    place (``wrap_angle``'s arithmetic).
     """
     p = poses if type(poses) is np.ndarray and poses.dtype == np.float64 else None
     if p is None:
         p = np.asarray(poses, dtype=float)
     if p.shape[-1] != 3 or p.ndim not in (1, 2):
         raise ValueError(f"poses must have shape (3,) or (N, 3) [m, m, rad], got {p.shape}")
+    if p.ndim == 1 and np.ndim(d_forward) == 0 and np.ndim(d_theta) == 0:  # one pose: floats
+        f = float(d_forward)
+        th = float(p[2]) + float(d_theta)
+        return np.array(
+            (float(p[0]) + f * math.cos(th), float(p[1]) + f * math.sin(th), wrap_angle(th))
+        )
     if (
         p.ndim == 2
         and type(d_forward) is np.ndarray

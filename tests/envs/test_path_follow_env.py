@@ -318,3 +318,34 @@ def test_a_start_on_a_self_crossing_is_on_the_right_leg():
         assert abs(info["heading_error"]) < 0.2, seed  # the truth's leg
         assert abs(layout.decode(obs)["heading_error"]) < 0.2, seed  # the belief's leg
         assert info["progress"] == pytest.approx(0.0, abs=0.02)
+
+
+def test_standing_still_stalls_and_ends_the_episode_as_lost():
+    env = gym.make("mobrob_gym/PathFollow-v0", track="line", localiser="oracle")
+    env.reset(seed=0)
+    dt = env.unwrapped.control_dt
+    steps = 0
+    while steps < 1000:
+        _, _, terminated, truncated, info = env.step(np.zeros(2))
+        steps += 1
+        if terminated:
+            break
+        assert not info["stalled"] and not info["lost"]
+    assert terminated and not truncated
+    assert info["stalled"] and info["lost"] and not info["off_track"]
+    assert info["reward_terms"]["lost"] == -env.unwrapped.config.reward.w_lost
+    assert steps * dt == pytest.approx(10.0 + dt, abs=1.01 * dt)  # the default stall_time
+    # driving on resets the stall clock; stall_time 0 turns the check off
+    for kwargs in ({}, {"episode": {"stall_time": 0.0}}):
+        env = gym.make("mobrob_gym/PathFollow-v0", track="line", localiser="oracle", **kwargs)
+        env.reset(seed=0)
+        for _ in range(150 if kwargs else 0):
+            _, _, terminated, _, info = env.step(np.zeros(2))
+            assert not terminated
+        for _ in range(150):
+            _, _, terminated, _, info = env.step(np.array([0.3, 0.0]))
+            assert not info["stalled"]
+            if terminated:
+                break
+    with pytest.raises(ValueError, match="stall_time"):
+        gym.make("mobrob_gym/PathFollow-v0", episode={"stall_time": -1.0})
