@@ -27,7 +27,14 @@ import math
 
 import numpy as np
 
-__all__ = ["NumpyRayCaster", "as_walls", "cast_rays", "near_cell_walls", "wall_table"]
+__all__ = [
+    "CellCachedCaster",
+    "NumpyRayCaster",
+    "as_walls",
+    "cast_rays",
+    "near_cell_walls",
+    "wall_table",
+]
 
 _MAX_CACHED_CELLS = 4096  # cells kept before the cache is cleared [-]
 
@@ -138,13 +145,12 @@ def near_cell_walls(
     return gap <= max_range + h * math.sqrt(0.5) + 1e-9
 
 
-class NumpyRayCaster:
-    """Ray caster for one beam fan against fixed walls, with a per-cell nearby-wall cache.
-
-    ``cast(x, y, theta) -> (B,)`` noise-free ranges [m], clipped to ``max_range``.
-    ``cell_size`` [m] is the side of the cache's cells; a cell keeps the walls that come within
-    ``max_range`` of its circumscribed circle (any beam from inside the cell can reach no other).
-    """
+class CellCachedCaster:
+    """Base of the ray casters for one beam fan against fixed walls: the walls, the beams and a
+    per-cell cache of nearby walls (:func:`near_cell_walls`), filled lazily and cleared when it
+    holds ``_MAX_CACHED_CELLS`` cells. Subclasses turn a cell's wall mask into their own
+    entry (``_entry``) and implement ``cast(x, y, theta) -> (B,)`` noise-free ranges [m].
+    ``cell_size`` [m] is the side of the cache's cells."""
 
     def __init__(
         self,
@@ -157,22 +163,40 @@ class NumpyRayCaster:
         self.beam_angles = np.asarray(beam_angles, dtype=np.float64).ravel().copy()
         self.max_range = float(max_range)
         self.cell_size = float(cell_size)
+        self._cells: dict[tuple[int, int], object] = {}
+
+    def _entry(self, near: np.ndarray) -> object:
+        raise NotImplementedError
+
+    def _cell(self, key: tuple[int, int]) -> object:
+        """The cache entry of cell ``key`` (built on first use)."""
+        entry = self._entry(near_cell_walls(self.walls, key, self.cell_size, self.max_range))
+        if len(self._cells) >= _MAX_CACHED_CELLS:
+            self._cells.clear()
+        self._cells[key] = entry
+        return entry
+
+
+class NumpyRayCaster(CellCachedCaster):
+    """Ray caster for one beam fan against fixed walls, with a per-cell nearby-wall cache.
+
+    ``cast(x, y, theta) -> (B,)`` noise-free ranges [m], clipped to ``max_range``.
+    ``cell_size`` [m] is the side of the cache's cells; a cell keeps the walls that come within
+    ``max_range`` of its circumscribed circle (any beam from inside the cell can reach no other).
+    """
+
+    def __init__(self, walls, beam_angles, max_range, cell_size=0.5) -> None:
+        super().__init__(walls, beam_angles, max_range, cell_size)
         self._basis = _beam_basis(self.beam_angles)
         self._n_beams = self.beam_angles.size
         self._table = wall_table(self.walls)
         self._inv_r = 1.0 / self.max_range
-        self._cells: dict[tuple[int, int], tuple[np.ndarray, int]] = {}
 
-    def _cell(self, key: tuple[int, int]) -> tuple[np.ndarray, int]:
-        """Walls near cell ``key`` as ``(G (6, 2n) contiguous, n)``."""
-        near = near_cell_walls(self.walls, key, self.cell_size, self.max_range)
+    def _entry(self, near: np.ndarray) -> tuple[np.ndarray, int]:
+        """Walls ``near`` as ``(G (6, 2n) contiguous, n)``."""
         g = np.ascontiguousarray(self._table[:, :, near])
         n = g.shape[2]
-        if len(self._cells) >= _MAX_CACHED_CELLS:
-            self._cells.clear()
-        entry = (g.reshape(6, 2 * n), n)
-        self._cells[key] = entry
-        return entry
+        return g.reshape(6, 2 * n), n
 
     def cast(self, x: float, y: float, theta: float) -> np.ndarray:
         """Noise-free ranges ``(B,)`` [m] from ``(x, y)`` [m] at heading ``theta`` [rad]."""

@@ -18,11 +18,9 @@ import math
 import numpy as np
 
 from mobrob_gym.jit import kernel
-from mobrob_gym.sensors.raycast import as_walls, near_cell_walls
+from mobrob_gym.sensors.raycast import CellCachedCaster
 
 __all__ = ["CompiledRayCaster", "cast_fan"]
-
-_MAX_CACHED_CELLS = 4096  # cells kept before the cache is cleared [-]
 
 
 @kernel
@@ -53,37 +51,22 @@ def cast_fan(x, y, theta, cos_b, sin_b, walls, max_range, out):  # pragma: no co
         out[b] = best
 
 
-class CompiledRayCaster:
+class CompiledRayCaster(CellCachedCaster):
     """Ray caster for one beam fan against fixed walls (compiled; see the module docstring).
 
     ``cast(x, y, theta) -> (B,)`` noise-free ranges [m], clipped to ``max_range``; a fresh
     array per call. ``cell_size`` [m] is the side of the nearby-wall cache's cells.
     """
 
-    def __init__(
-        self,
-        walls: np.ndarray,
-        beam_angles: np.ndarray,
-        max_range: float,
-        cell_size: float = 0.5,
-    ) -> None:
-        self.walls = as_walls(walls)
-        self.beam_angles = np.asarray(beam_angles, dtype=np.float64).ravel().copy()
-        self.max_range = float(max_range)
-        self.cell_size = float(cell_size)
+    def __init__(self, walls, beam_angles, max_range, cell_size=0.5) -> None:
+        super().__init__(walls, beam_angles, max_range, cell_size)
         self._cos = np.cos(self.beam_angles)
         self._sin = np.sin(self.beam_angles)
         w = self.walls
         self._dirs = np.ascontiguousarray(np.column_stack([w[:, :2], w[:, 2:] - w[:, :2]]))
-        self._cells: dict[tuple[int, int], np.ndarray] = {}
 
-    def _cell(self, key: tuple[int, int]) -> np.ndarray:
-        near = near_cell_walls(self.walls, key, self.cell_size, self.max_range)
-        entry = np.ascontiguousarray(self._dirs[near])
-        if len(self._cells) >= _MAX_CACHED_CELLS:
-            self._cells.clear()
-        self._cells[key] = entry
-        return entry
+    def _entry(self, near: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(self._dirs[near])
 
     def cast(self, x: float, y: float, theta: float) -> np.ndarray:
         """Noise-free ranges ``(B,)`` [m] from ``(x, y)`` [m] at heading ``theta`` [rad]."""
