@@ -17,6 +17,9 @@ temporary run folder, ``--repeats`` times, and reports per repeat:
 - **env alone** [steps/s]: the same 8 envs stepped by a ``DummyVecEnv`` with random actions in
   this process, for the share the env takes.
 
+``--vec-env dummy subproc`` compares ``DummyVecEnv`` with ``SubprocVecEnv`` (one process per
+env), interleaved within each repeat.
+
 Median over repeats, with the spread (min-max).
 """
 
@@ -89,24 +92,36 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="one 16k-step training")
     ap.add_argument("--config", default=str(CONFIG))
+    ap.add_argument("--env-id", default="mobrob_gym/PathFollow-v0", help="env id block")
+    ap.add_argument(
+        "--vec-env", nargs="+", default=["dummy"], choices=("dummy", "subproc"),
+        help="vector env kinds to compare, one after the other per repeat",
+    )  # fmt: skip
     args = ap.parse_args(argv)
     if args.quick:
         args.steps, args.repeats = 16_384, 1
-    base = load_ppo_config(args.config)
-    e2e, roll, upd, alone = [], [], [], []
+    base = load_ppo_config(args.config, args.env_id)
+    rows: dict[str, tuple[list[float], list[float], list[float]]] = {
+        v: ([], [], []) for v in args.vec_env
+    }
+    alone = []
     for r in range(args.repeats):
-        with tempfile.TemporaryDirectory() as tmp:
-            phases = _Phases()
-            cfg = base.replace(n_timesteps=args.steps, seed=r)
-            res = train(cfg, Path(tmp) / "run", callbacks=[phases])
-        e2e.append(res.steps_per_second)
-        roll.append(phases.rollout)
-        upd.append(phases.update)
+        for vec in args.vec_env:  # interleaved, so machine load hits every kind alike
+            with tempfile.TemporaryDirectory() as tmp:
+                phases = _Phases()
+                cfg = base.replace(n_timesteps=args.steps, seed=r, vec_env=vec)
+                res = train(cfg, Path(tmp) / "run", callbacks=[phases])
+            e2e, roll, upd = rows[vec]
+            e2e.append(res.steps_per_second)
+            roll.append(phases.rollout)
+            upd.append(phases.update)
         alone.append(env_alone(base, args.steps // 2))
     print(f"PPO end to end, {args.config} ({base.env_id}), {args.steps} steps x {args.repeats}")
-    print("| end to end [env steps/s] | rollout [s] | update [s] | env alone [steps/s] |")
+    print("| vec env | end to end [env steps/s] | rollout [s] | update [s] |")
     print("|---|---|---|---|")
-    print(f"| {_fmt(e2e)} | {_fmt(roll, 1)} | {_fmt(upd, 1)} | {_fmt(alone)} |")
+    for vec, (e2e, roll, upd) in rows.items():
+        print(f"| {vec} | {_fmt(e2e)} | {_fmt(roll, 1)} | {_fmt(upd, 1)} |")
+    print(f"\nthe {base.n_envs} envs alone (DummyVecEnv, random actions): {_fmt(alone)} steps/s")
 
 
 if __name__ == "__main__":

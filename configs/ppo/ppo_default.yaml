@@ -1,16 +1,17 @@
 # PPO (stable-baselines3) for every mobrob_gym env id, rl-baselines3-zoo format.
 # Numbers: write 1_000_000 and 3.0e-4 (PyYAML reads 1e6 and 3e-4 as strings).
-# Training sees random tracks only; the eval suite's named tracks are held out.
+# Training sees random tracks only; the best checkpoint is picked on the validation tracks
+# (configs/benchmark/validation.yaml); the benchmark suites' tracks are the test set.
 # Start point (DESIGN.md section 5): batch_size 512, n_epochs 5, n_steps 256 x 8 envs.
 
 mobrob_gym/PathFollow-v0: &ppo_defaults
   n_envs: 8                      # DummyVecEnv; on 2 cores it beats SubprocVecEnv
-  n_timesteps: 500_000           # [steps] (the shipped models: see README)
+  n_timesteps: 600_000           # [steps] (the shipped models: see README)
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
   n_epochs: 5
-  learning_rate: 3.0e-4
+  learning_rate: lin_3.0e-4      # linear decay to 0: the final policy settles
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
@@ -28,21 +29,21 @@ mobrob_gym/PathFollow-v0: &ppo_defaults
   env_kwargs:
     localiser: mcl
     track: random
-  eval_suite: configs/benchmark/default.yaml
-  eval_freq: 50_000              # [steps]
-  eval_episodes: 2               # per held-out cell during training
+  eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
+  eval_freq: 25_000              # [steps]
+  eval_episodes: 3               # per validation cell
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 5
   seed: 0
 
 mobrob_gym/PathFollowTricycleFront-v0:
   <<: *ppo_defaults
-  n_timesteps: 800_000           # 500k did not yet complete a held-out track (see README)
+  n_timesteps: 1_000_000         # the tricycles learn later (first success at ~500k steps)
 
 mobrob_gym/PathFollowTricycleRear-v0:
   <<: *ppo_defaults
-  n_timesteps: 500_000
+  n_timesteps: 1_000_000
 
 mobrob_gym/PathFollowAckermann-v0:
   <<: *ppo_defaults
-  n_timesteps: 500_000
+  n_timesteps: 1_000_000

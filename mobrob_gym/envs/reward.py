@@ -22,6 +22,14 @@ cross-track error and is worth nothing at ``|e| >= progress_band``. Near the pat
 quadratic ``cross_track`` term alone is nearly flat there. Being bounded below by zero, it never
 makes ending the episode early (``lost``) look better than driving on. Going backwards costs the
 full ``w_progress |ds|`` wherever the robot is.
+
+What the weights make a learner do (measured while tuning them, issue 7): a term paid per
+metre (``progress``) is neutral to speed, and every per-step cost (``cross_track``, ``time``)
+favours finishing sooner, so a learner drives about as fast as the vehicle allows; and a fast
+robot's belief, hence its true cross-track error, is worse (MCL's error roughly doubles from
+0.5 to 1 m/s). A narrower ``progress_band`` (0.04-0.1 m) or ``w_time = 0`` did not slow it
+down within 600k steps; a per-step reward for staying on the path would, but it also pays for
+creeping, which is why there is none.
 """
 
 from __future__ import annotations

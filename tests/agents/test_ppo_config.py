@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import torch.nn
 import yaml
@@ -34,14 +35,27 @@ def test_default_config_has_all_four_env_ids_and_the_agreed_start_point():
         "mobrob_gym/PathFollowTricycleRear-v0",
         "mobrob_gym/PathFollowAckermann-v0",
     )
-    # the step counts the shipped models were trained with (README, "Results")
-    steps = dict(zip(ids, (500_000, 800_000, 500_000, 500_000), strict=True))
     for env_id in ids:
         cfg = load_ppo_config(REPO / "configs/ppo/ppo_default.yaml", env_id)
-        assert cfg.n_envs == 8 and cfg.n_timesteps == steps[env_id]
+        assert cfg.n_envs == 8
         assert cfg.hyperparams["batch_size"] == 512 and cfg.hyperparams["n_epochs"] == 5
-        assert cfg.hyperparams["n_steps"] == 256 and cfg.hyperparams["learning_rate"] == 3e-4
-        assert cfg.hyperparams["gamma"] == 0.99 and cfg.policy_kwargs["net_arch"] == [64, 64]
+        assert cfg.hyperparams["n_steps"] == 256 and cfg.hyperparams["gamma"] == 0.99
+        assert cfg.policy_kwargs["net_arch"] == [64, 64]
+
+
+def test_shipped_models_were_trained_with_the_committed_config():
+    """models/ppo_<vehicle>/config.yaml (written by `mobrob train`) is the committed block."""
+    for vehicle, env_id in (
+        ("differential", "mobrob_gym/PathFollow-v0"),
+        ("tricycle_front", "mobrob_gym/PathFollowTricycleFront-v0"),
+        ("tricycle_rear", "mobrob_gym/PathFollowTricycleRear-v0"),
+        ("ackermann", "mobrob_gym/PathFollowAckermann-v0"),
+    ):
+        committed = load_ppo_config(REPO / "configs/ppo/ppo_default.yaml", env_id)
+        shipped = load_ppo_config(REPO / f"models/ppo_{vehicle}/config.yaml", env_id)
+        assert shipped == committed, vehicle
+        assert (REPO / f"models/ppo_{vehicle}/model.zip").is_file()
+        assert (REPO / f"models/ppo_{vehicle}/vecnormalize.pkl").is_file()
 
 
 def test_yaml_1e6_string_is_an_error_that_says_what_to_write(tmp_path):
@@ -93,3 +107,22 @@ def test_resolved_yaml_round_trips(tmp_path):
     cfg = load_ppo_config(REPO / "configs/ppo/ppo_default.yaml", ENV).replace(seed=7)
     path = _write(tmp_path, ppo_config_to_yaml(cfg))
     assert load_ppo_config(path) == cfg
+
+
+def test_model_selection_tracks_are_not_the_test_tracks():
+    """The callback picks checkpoints on the validation suite; the benchmarks are the test."""
+    from agents.suite import load_suite
+    from mobrob_gym.paths import path_from_spec
+
+    cfg = load_ppo_config(REPO / "configs/ppo/ppo_default.yaml", ENV)
+    validation = load_suite(REPO / cfg.eval_suite)
+    assert validation.name == "validation"
+    test_tracks: set[str] = set()
+    for name in ("default", "full", "tiny"):
+        test_tracks |= load_suite(REPO / f"configs/benchmark/{name}.yaml").named_tracks()
+    assert not validation.named_tracks() & test_tracks
+    assert "random" not in validation.named_tracks()
+    for track in validation.tracks:  # each one builds, and is smooth enough for every vehicle
+        path = path_from_spec(track)
+        s = np.linspace(0.0, path.length, 2000)
+        assert np.abs(path.curvature_at(s)).max() <= 1.0 + 1e-9  # radius >= 1 m, as hairpin
