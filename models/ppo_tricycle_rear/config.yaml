@@ -1,11 +1,11 @@
 mobrob_gym/PathFollowTricycleRear-v0:
   n_envs: 8
-  n_timesteps: 500000
+  n_timesteps: 1000000
   policy: MlpPolicy
   n_steps: 256
   batch_size: 512
   n_epochs: 5
-  learning_rate: 0.0003
+  learning_rate: lin_3.0e-4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
@@ -25,9 +25,9 @@ mobrob_gym/PathFollowTricycleRear-v0:
   env_kwargs:
     localiser: mcl
     track: random
-  eval_suite: configs/benchmark/default.yaml
-  eval_freq: 50000
-  eval_episodes: 2
+  eval_suite: configs/benchmark/validation.yaml
+  eval_freq: 25000
+  eval_episodes: 3
   checkpoint_freq: 100000
   keep_checkpoints: 5
   seed: 0
