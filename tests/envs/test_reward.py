@@ -45,4 +45,3 @@ def test_progress_band_off_and_the_other_terms() -> None:
 def test_negative_weights_are_refused() -> None:
     with pytest.raises(ValueError, match="progress_band"):
         RewardConfig(progress_band=-0.1)
-
