@@ -173,7 +173,8 @@ def _rolling(y: np.ndarray, window: int) -> np.ndarray:
 
 def plot_learning_curve(run_dir: Path, out_dir: Path, window: int = 50) -> Path | None:
     """Training return and success rate (rolling means over ``window`` episodes) against env
-    steps, from ``episodes.csv``; held-out evaluations from ``evaluations.csv`` as markers."""
+    steps, from ``episodes.csv``; the training-time evaluations (the config's ``eval_suite``)
+    from ``evaluations.csv`` as markers."""
     ep_file = run_dir / "episodes.csv"
     if not ep_file.is_file():
         return None
@@ -204,7 +205,7 @@ def plot_learning_curve(run_dir: Path, out_dir: Path, window: int = 50) -> Path 
         ev = read_csv_columns(ev_file)
         if ev:
             ax2.plot(
-                ev["timesteps"], ev["success_rate"], "o-", color="C2", ms=4, label="held-out suite"
+                ev["timesteps"], ev["success_rate"], "o-", color="C2", ms=4, label="eval_suite"
             )
     ax2.set_ylim(-0.02, 1.02)
     ax2.set_xlabel("env steps")
