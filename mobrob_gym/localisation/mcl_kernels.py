@@ -151,6 +151,8 @@ def systematic_pick(w, u, out):  # pragma: no cover - compiled
     and one ``u`` in [0, 1): index ``j`` is the first ``i`` with ``cumsum(w)[i] / sum(w) > (u +
     j) / n`` (the last index where round-off leaves none)."""
     n = w.shape[0]
+    if n == 0:
+        return
     total = 0.0
     for i in range(n):
         total += w[i]
