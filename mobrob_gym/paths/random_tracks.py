@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from mobrob_gym.config import check_finite, check_nonneg, check_positive
+from mobrob_gym.jit import kernel
 from mobrob_gym.paths.builders import polyline_path
 from mobrob_gym.paths.path import Path, Segment
 from mobrob_gym.paths.segments import ArcSegment, LineSegment
@@ -166,13 +167,7 @@ def random_track(
         u = seg.length * np.arange(1, m + 1) / m
         pts, s_new = seg.point_at(u), s_start + u
         old, s_old = np.concatenate(samples), np.concatenate(sample_s)
-        keep = s_old < s_new[-1] - gap
-        if not keep.any():
-            return True
-        old, s_old = old[keep], s_old[keep]
-        d = np.hypot(pts[:, None, 0] - old[None, :, 0], pts[:, None, 1] - old[None, :, 1])
-        d[s_new[:, None] - s_old[None, :] < gap] = np.inf
-        return bool(d.min() >= clear + spacing)
+        return _nearest_far_sample(pts, s_new, old, s_old, gap) >= clear + spacing
 
     while total < length - 1e-9:
         tries += 1
@@ -324,3 +319,23 @@ def random_polyline_track(
                 total -= leg_lengths.pop()
             fails = 0
     return polyline_path(np.array(pts), corridor=corridor, name="random_polyline")
+
+
+@kernel
+def _nearest_far_sample(pts, s_new, old, s_old, gap):  # pragma: no cover - compiled
+    """Smallest distance [m] from the new points ``pts`` (m, 2) at arc lengths ``s_new`` to the
+    earlier samples ``old`` (M, 2) at ``s_old`` that lie at least ``gap`` [m] of arc length
+    behind both the point and the new segment's end (``inf`` when there are none): the
+    self-clearance test of :func:`random_track`."""
+    best = math.inf
+    last = s_new[s_new.shape[0] - 1] - gap
+    for j in range(old.shape[0]):
+        if not s_old[j] < last:
+            continue
+        for i in range(pts.shape[0]):
+            if s_new[i] - s_old[j] < gap:
+                continue
+            d = math.hypot(pts[i, 0] - old[j, 0], pts[i, 1] - old[j, 1])
+            if d < best:
+                best = d
+    return best

@@ -89,3 +89,20 @@ def test_bad_arguments() -> None:
         random_polyline_track(rng, turn_deg=(120.0, 30.0))
     with pytest.raises(ValueError, match="corridor must be >= 0"):
         random_polyline_track(rng, corridor=-1.0)
+
+
+def test_self_clearance_kernel_matches_the_numpy_expression():
+    from mobrob_gym.paths.random_tracks import _nearest_far_sample
+
+    rng = np.random.default_rng(3)
+    for m, n in ((1, 1), (7, 40), (30, 300)):
+        pts, old = rng.uniform(-3, 3, (m, 2)), rng.uniform(-3, 3, (n, 2))
+        s_old = np.sort(rng.uniform(0, 10, n))
+        s_new = 10.0 + np.sort(rng.uniform(0, 2, m))
+        gap = 3.0
+        keep = s_old < s_new[-1] - gap
+        d = np.hypot(pts[:, None, 0] - old[None, keep, 0], pts[:, None, 1] - old[None, keep, 1])
+        d[s_new[:, None] - s_old[None, keep] < gap] = np.inf
+        want = d.min() if d.size else np.inf
+        assert _nearest_far_sample(pts, s_new, old, s_old, gap) == want
+    assert _nearest_far_sample(pts, s_new, old[:0], s_old[:0], gap) == np.inf
