@@ -33,6 +33,7 @@ import numpy as np
 
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import check_nonneg, check_positive
+from mobrob_gym.paths.path_kernels import points_on_lines_and_arcs
 from mobrob_gym.paths.projection import project_arcs, project_lines
 from mobrob_gym.paths.segments import ArcSegment, LineSegment
 from mobrob_gym.paths.spline import SplineSegment
@@ -288,6 +289,13 @@ class Path:
         if isinstance(s, _REAL):
             x, y, _, _ = self._frame_scalar(float(s))
             return np.array([x, y])
+        if not self._spl and type(s) is np.ndarray and s.ndim == 1 and s.dtype == np.float64:
+            out = np.empty((s.shape[0], 2))  # lines and arcs only: one compiled pass
+            points_on_lines_and_arcs(
+                s, self.closed, self.length, self._inner, self._s0n, self._half_k,
+                self._is_line, self._two_over_k, self._th0, self._x0, self._y0, out,
+            )  # fmt: skip
+            return out
         idx, u, shape = self._local(s)
         return self._points(idx, u).reshape(*shape, 2)
 

@@ -222,3 +222,22 @@ def test_spline_path_vertices_are_waypoints() -> None:
     p = spline_path(wp)
     assert np.allclose(p.vertices, wp, atol=1e-9)
     assert np.allclose(p.point_at(p.vertex_s), wp, atol=1e-9)
+
+
+def test_compiled_point_at_matches_the_numpy_expression():
+    from mobrob_gym.paths import TRACK_NAMES, make_track, random_track
+
+    paths = [make_track(n) for n in TRACK_NAMES]
+    paths.append(random_track(np.random.default_rng(4), length=15.0))
+    rng = np.random.default_rng(5)
+    compiled = 0
+    for p in paths:
+        s = np.concatenate([rng.uniform(-3.0, p.length + 3.0, 500), p.segment_starts, [p.length]])
+        idx, u, shape = p._local(s)
+        want = p._points(idx, u).reshape(*shape, 2)  # the numpy expression
+        np.testing.assert_allclose(p.point_at(s), want, rtol=0, atol=1e-12)
+        compiled += not p._spl
+    assert compiled >= 6  # most tracks take the compiled path
+    p = make_track("circle")
+    assert np.isnan(p.point_at(np.array([np.nan]))).all()
+    assert p.point_at(np.zeros(0)).shape == (0, 2)
