@@ -179,6 +179,7 @@ class Path:
             vs.append(self.length)
         self.vertices = np.array(verts, dtype=np.float64).reshape(-1, 2)
         self.vertex_s = np.array(vs, dtype=np.float64)
+        self._vertex_sl = self.vertex_s.tolist()
 
     def __repr__(self) -> str:
         kinds = "".join(s.kind[0].upper() for s in self.segments)
@@ -227,9 +228,14 @@ class Path:
         Closed paths wrap (after the last vertex comes vertex 0, at ``s = length``); on open
         paths it stays at the end vertex ``V - 1`` once that is the only one left.
         """
+        v = len(self.vertex_s)
+        if isinstance(s, _REAL):  # one arc length: plain floats, the same answer
+            x = float(s)
+            x = x % self.length if self.closed else min(max(x, 0.0), self.length)
+            i = bisect_right(self._vertex_sl, x)
+            return (0 if i >= v else i) if self.closed else min(i, v - 1)
         arr = self._normalise(np.asarray(s, dtype=np.float64))
         i = np.searchsorted(self.vertex_s, arr, side="right")
-        v = len(self.vertex_s)
         i = np.where(i >= v, 0, i) if self.closed else np.minimum(i, v - 1)
         return int(i) if i.ndim == 0 else i
 

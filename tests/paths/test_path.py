@@ -241,3 +241,15 @@ def test_compiled_point_at_matches_the_numpy_expression():
     p = make_track("circle")
     assert np.isnan(p.point_at(np.array([np.nan]))).all()
     assert p.point_at(np.zeros(0)).shape == (0, 2)
+
+
+def test_next_vertex_index_of_one_arc_length_is_the_array_answer():
+    from mobrob_gym.paths import TRACK_NAMES, make_track
+
+    rng = np.random.default_rng(6)
+    for name in TRACK_NAMES:
+        p = make_track(name)
+        s = np.concatenate([rng.uniform(-2.0, p.length + 2.0, 200), p.vertex_s, [p.length]])
+        want = p.next_vertex_index(s)
+        assert [p.next_vertex_index(float(v)) for v in s] == want.tolist(), name
+        assert isinstance(p.next_vertex_index(1.0), int)
