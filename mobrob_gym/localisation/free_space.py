@@ -21,6 +21,10 @@ centres ``q`` (half-diagonal ``r``):
   arithmetic of ``Map.is_free`` (``point_segment_distance`` and the even-odd crossing rule of
   ``mobrob_gym.world.maps``) on constants precomputed once, so the answer is bit-identical.
 
+Grid lookup and exact test run in one compiled pass over the points
+(:func:`mobrob_gym.localisation.mcl_kernels.first_free`), which for sampling stops at the n-th
+free point.
+
 The bounds and finiteness are tested exactly per point. A safety margin of ``1e-9`` [m] on every
 comparison keeps round-off from misclassifying a cell. The grid is built lazily on the first
 draw (a few milliseconds), once per (map, clearance).
@@ -78,32 +82,12 @@ class FreeSpaceSampler:
         ax, ay = walls[:, 0], walls[:, 1]
         ex, ey = walls[:, 2] - ax, walls[:, 3] - ay
         ee = ex * ex + ey * ey
-        inv_ee = np.divide(1.0, ee, out=np.zeros_like(ee), where=ee > 0)
-        self._wall_k = (ax, ay, ex, ey, inv_ee)
+        self._walls = np.ascontiguousarray(np.column_stack([ax, ay, ex, ey]))  # start, direction
+        self._inv_ee = np.divide(1.0, ee, out=np.zeros_like(ee), where=ee > 0)
         edges = ring_edges([np.asarray(r, dtype=np.float64) for r in map.region])
-        self._edges = edges
+        self._edges = np.ascontiguousarray(edges)
         x1, y1, x2, y2 = edges.T
-        slope = np.divide(x2 - x1, y2 - y1, out=np.zeros_like(x1), where=y2 != y1)
-        self._edge_k = (x1, y1, y2, slope)
-
-    def _exact(self, p: np.ndarray) -> np.ndarray:
-        """``Map.is_free`` of points inside the bounds (same arithmetic as the map's)."""
-        ok = np.ones(p.shape[0], dtype=bool)
-        if self._edges.shape[0]:
-            x1, y1, y2, slope = self._edge_k
-            px, py = p[:, :1], p[:, 1:]
-            cross = ((y1 > py) != (y2 > py)) & (px < x1 + (py - y1) * slope)
-            ok = (np.count_nonzero(cross, axis=1) % 2) == 1
-        ax, ay, ex, ey, inv_ee = self._wall_k
-        if ax.size:
-            idx = np.flatnonzero(ok)
-            q = p[idx]
-            wx = q[:, :1] - ax
-            wy = q[:, 1:] - ay
-            t = np.clip((wx * ex + wy * ey) * inv_ee, 0.0, 1.0)
-            dx, dy = wx - t * ex, wy - t * ey
-            ok[idx] = np.sqrt((dx * dx + dy * dy).min(axis=1)) > self.clearance
-        return ok
+        self._slope = np.divide(x2 - x1, y2 - y1, out=np.zeros_like(x1), where=y2 != y1)
 
     def _build(self) -> np.ndarray:
         from mobrob_gym.world.maps import point_segment_distance
@@ -138,56 +122,31 @@ class FreeSpaceSampler:
         self._x0, self._y0 = xmin, ymin
         return grid
 
-    def _states(self, p: np.ndarray, finite: bool = False) -> np.ndarray:
-        """Per point: blocked (also outside the bounds), free, or unknown (see module doc)."""
-        if self._grid is None:
+    def _test(self, points: np.ndarray, need: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """Points ``(M, 2)`` as float64, their free flags and the number tested: in order, up to
+        the ``need``-th free point (:func:`~mobrob_gym.localisation.mcl_kernels.first_free`:
+        the grid, then the exact test of ``Map.is_free`` for unknown cells)."""
+        if self._kernel_args is None:
             self._grid = self._build()
-        xmin, ymin, xmax, ymax = self.map.bounds
-        x, y = p[:, 0], p[:, 1]
-        inb = (x > xmin) & (x < xmax) & (y > ymin) & (y < ymax)  # False for NaN
-        h = self.cell
-        if finite:  # drawn inside the bounds: the indexes are in range but for round-off
-            ix = ((x - self._x0) * (1.0 / h)).astype(np.int64)
-            iy = ((y - self._y0) * (1.0 / h)).astype(np.int64)
-        else:
-            with np.errstate(invalid="ignore"):  # NaN / huge: any index (outside the bounds)
-                ix = ((x - self._x0) * (1.0 / h)).astype(np.int64)
-                iy = ((y - self._y0) * (1.0 / h)).astype(np.int64)
-        np.minimum(np.maximum(ix, 0, out=ix), self._nx - 1, out=ix)
-        np.minimum(np.maximum(iy, 0, out=iy), self._ny - 1, out=iy)
-        state = self._grid[iy * self._nx + ix]
-        state[~inb] = _BLOCKED
-        return state
+            self._kernel_args = (
+                self._grid, self._x0, self._y0, 1.0 / self.cell, self._nx, self._ny,
+                np.array(self.map.bounds, dtype=np.float64), self._edges, self._slope,
+                self._walls, self._inv_ee, self.clearance,
+            )  # fmt: skip
+        p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+        ok = np.zeros(p.shape[0], dtype=np.bool_)
+        cut = first_free(p, int(need), *self._kernel_args, ok)
+        return p, ok, cut
 
     def is_free(self, points: np.ndarray) -> np.ndarray:
         """``map.is_free(points, clearance)`` for points ``(M, 2)`` [m], from the grid."""
-        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-        state = self._states(p)
-        ok = state == _FREE
-        unknown = np.flatnonzero(state == _UNKNOWN)
-        if unknown.size:
-            ok[unknown] = self._exact(p[unknown])
+        _, ok, _ = self._test(points, np.size(points) + 1)  # never reached: tests every point
         return ok
 
     def _first_free(self, p: np.ndarray, need: int) -> np.ndarray:
         """The free points of a batch in order, enough of them to reach ``need`` if it has
-        that many -- else all of them (one compiled pass,
-        :func:`~mobrob_gym.localisation.mcl_kernels.first_free`, that stops at the
-        ``need``-th free point; the same answers as :meth:`is_free`)."""
-        if self._grid is None:
-            self._grid = self._build()
-        if self._kernel_args is None:
-            ax, ay, ex, ey, inv_ee = self._wall_k
-            slope = self._edge_k[3]
-            walls = np.ascontiguousarray(np.column_stack([ax, ay, ex, ey]))
-            self._kernel_args = (
-                self._grid, self._x0, self._y0, 1.0 / self.cell, self._nx, self._ny,
-                np.array(self.map.bounds, dtype=np.float64), np.ascontiguousarray(self._edges),
-                np.ascontiguousarray(slope), walls, np.ascontiguousarray(inv_ee), self.clearance,
-            )  # fmt: skip
-        p = np.ascontiguousarray(p, dtype=np.float64)
-        ok = np.zeros(p.shape[0], dtype=np.bool_)
-        cut = first_free(p, int(need), *self._kernel_args, ok)
+        that many -- else all of them (the test stops at the ``need``-th free point)."""
+        p, ok, cut = self._test(p, need)
         return p[:cut][ok[:cut]]
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
