@@ -4,17 +4,18 @@ The field is a regular grid of square cells (side ``resolution`` [m]) over the m
 a margin of ``margin`` [m] on every side (the scan model uses ``max_range`` plus two cells, so
 every beam end point of a particle inside the bounds falls on the grid). Construction:
 
-1. rasterise the walls ``(W, 4) [x1, y1, x2, y2]`` by sampling each at a quarter of a cell;
-2. ``scipy.ndimage.distance_transform_edt`` finds, for every cell, the nearest wall cell;
-3. the distance stored for a cell is the exact distance from its centre to the nearest of
-   the wall segments owning the nearest wall cells of it and its 8 neighbours (exact at
-   almost every cell; off by at most about a cell near wall junctions), **capped** at
-   ``far_distance`` [m]: beyond it the Gaussian term is below ``1e-13`` of the ``z_rand``
-   floor, so the table holds the floor there to float32 precision whatever the distance.
-   Steps 1-3 run only on the sub-grid around the walls that reaches ``far_distance`` (plus
-   two cells) beyond them; the rest of the grid (most of the ``max_range`` margin) is the
-   cap. That keeps a field of a 10 m map at 5 cm cells to a few milliseconds;
-4. a flat float32 table holds, per cell, the log of a robust mixture (Thrun et al.,
+1. the distance stored for a cell is the exact distance from its centre to the nearest wall
+   ``(W, 4) [x1, y1, x2, y2]``, **capped** at ``far_distance`` [m]: beyond it the Gaussian
+   term is below ``1e-13`` of the ``z_rand`` floor, so the table holds the floor there to
+   float32 precision whatever the distance. So each wall only needs the cells within the cap
+   of it: :func:`stamp_wall_distances` (compiled) visits, per wall, the cells of its bounding
+   box grown by the cap and keeps the smallest exact point-segment distance. That runs on
+   the sub-grid around the walls reaching ``far_distance`` (plus two cells) beyond them; the
+   rest of the grid (most of the ``max_range`` margin) is the cap. A field of a 10 m map at
+   5 cm cells takes about a millisecond. (Before: ``scipy.ndimage.distance_transform_edt``
+   to the rasterised walls, then exact distances to the walls owning the nearest wall cells:
+   several times slower, and off by up to a cell near wall junctions.)
+2. a flat float32 table holds, per cell, the log of a robust mixture (Thrun et al.,
    *Probabilistic Robotics*, ch. 6.4; ROS AMCL's ``likelihood_field`` model)::
 
        log( z_hit * N(d; 0, sigma_hit) + z_rand / max_range ) * beam_exponent
@@ -31,26 +32,43 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import ndimage
 
 from mobrob_gym.config import check_in_range, check_nonneg, check_positive
+from mobrob_gym.jit import kernel
 
-__all__ = ["LikelihoodField", "rowwise_point_segment_distance"]
+__all__ = ["LikelihoodField", "stamp_wall_distances"]
 
 
-def rowwise_point_segment_distance(points: np.ndarray, walls: np.ndarray) -> np.ndarray:
-    """Distance [m] from each point ``(M, 2)`` to its own segment ``(M, 4)``: point ``i`` to
-    segment ``i`` (not to the nearest of all, which is
-    :func:`mobrob_gym.world.map_geometry.point_segment_distance`)."""
-    p = np.asarray(points, dtype=np.float64)
-    w = np.asarray(walls, dtype=np.float64)
-    ax, ay = w[:, 0], w[:, 1]
-    dx, dy = w[:, 2] - ax, w[:, 3] - ay
-    length2 = dx * dx + dy * dy
-    safe = np.where(length2 > 0.0, length2, 1.0)
-    t = ((p[:, 0] - ax) * dx + (p[:, 1] - ay) * dy) / safe
-    t = np.where(length2 > 0.0, np.clip(t, 0.0, 1.0), 0.0)
-    return np.hypot(p[:, 0] - (ax + t * dx), p[:, 1] - (ay + t * dy))
+@kernel
+def stamp_wall_distances(
+    walls: np.ndarray, sx0: float, sy0: float, res: float, cap: float, dist: np.ndarray
+) -> None:
+    """``dist[iy, ix] = min(dist[iy, ix], distance from the centre of cell (iy, ix) to the
+    nearest wall)`` for every cell within ``cap`` [m] of a wall (each wall visits the cells of
+    its bounding box grown by ``cap``); cell ``(iy, ix)`` has its centre at ``(sx0 + (ix +
+    0.5) res, sy0 + (iy + 0.5) res)`` [m]. Exact point-segment distances (compiled)."""
+    ny, nx = dist.shape
+    d2 = dist * dist  # squared distances while stamping: no square root per cell
+    for w in range(walls.shape[0]):
+        ax, ay, bx, by = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
+        dx, dy = bx - ax, by - ay
+        length2 = dx * dx + dy * dy
+        inv = 1.0 / length2 if length2 > 0.0 else 0.0
+        jx0 = max(0, math.floor((min(ax, bx) - cap - sx0) / res))
+        jx1 = min(nx, math.ceil((max(ax, bx) + cap - sx0) / res) + 1)
+        jy0 = max(0, math.floor((min(ay, by) - cap - sy0) / res))
+        jy1 = min(ny, math.ceil((max(ay, by) + cap - sy0) / res) + 1)
+        for iy in range(jy0, jy1):
+            ry = sy0 + (iy + 0.5) * res - ay
+            row = d2[iy]
+            for ix in range(jx0, jx1):
+                rx = sx0 + (ix + 0.5) * res - ax
+                t = min(max((rx * dx + ry * dy) * inv, 0.0), 1.0)
+                ex, ey = rx - t * dx, ry - t * dy
+                e = ex * ex + ey * ey
+                if e < row[ix]:
+                    row[ix] = e
+    dist[:, :] = np.sqrt(d2)
 
 
 def _as_walls(walls: np.ndarray) -> np.ndarray:
@@ -165,49 +183,9 @@ class LikelihoodField:
         dist = np.full((ny, nx), cap)
         if ix1 <= ix0 or iy1 <= iy0:
             return dist, (0, 0, 0, 0)
-        sny, snx = iy1 - iy0, ix1 - ix0
-        sx0, sy0 = x0 + ix0 * res, y0 + iy0 * res
-        lengths = np.hypot(walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1])
-        n_pts = np.ceil(lengths / (0.25 * res)).astype(np.int64) + 1
-        wall_id = np.repeat(np.arange(walls.shape[0]), n_pts)
-        starts = np.cumsum(n_pts) - n_pts
-        step = np.arange(wall_id.size) - starts[wall_id]
-        t = step / np.maximum(n_pts[wall_id] - 1, 1)
-        px = walls[wall_id, 0] + t * (walls[wall_id, 2] - walls[wall_id, 0])
-        py = walls[wall_id, 1] + t * (walls[wall_id, 3] - walls[wall_id, 1])
-        ix = np.floor((px - sx0) / res).astype(np.int64)
-        iy = np.floor((py - sy0) / res).astype(np.int64)
-        on_grid = (ix >= 0) & (ix < snx) & (iy >= 0) & (iy < sny)
-        if not np.any(on_grid):
-            return dist, (0, 0, 0, 0)
-        owner = np.full((sny, snx), -1, dtype=np.int64)
-        owner[iy[on_grid], ix[on_grid]] = wall_id[on_grid]
-        edt, (near_y, near_x) = ndimage.distance_transform_edt(owner < 0, return_indices=True)
-        near_wall = owner[near_y, near_x].ravel()
-        # exact distances only where they can fall below the cap (the nearest wall cell's
-        # centre is within half a cell diagonal of the true nearest wall point's cell)
-        near = np.flatnonzero(edt.ravel() * res <= reach)
-        cx = sx0 + (np.arange(snx) + 0.5) * res
-        cy = sy0 + (np.arange(sny) + 0.5) * res
-        centres = np.column_stack([cx[near % snx], cy[near // snx]])
-        d = rowwise_point_segment_distance(centres, walls[near_wall[near]])
-        # where a neighbour's nearest wall differs (Voronoi borders, wall junctions sharing a
-        # cell), that wall may be nearer: take the minimum over the 3 x 3 neighbours' walls
-        padded = np.pad(near_wall.reshape(sny, snx), 1, mode="edge")
-        own = near_wall[near]
-        niy, nix = near // snx, near % snx
-        for dy in range(3):
-            for dx in range(3):
-                if dy == 1 and dx == 1:
-                    continue
-                cand = padded[niy + dy, nix + dx]
-                idx = np.flatnonzero(cand != own)
-                if idx.size:
-                    alt = rowwise_point_segment_distance(centres[idx], walls[cand[idx]])
-                    d[idx] = np.minimum(d[idx], alt)
-        sub = np.full(sny * snx, cap)
-        sub[near] = np.minimum(d, cap)
-        dist[iy0:iy1, ix0:ix1] = sub.reshape(sny, snx)
+        sub = np.full((iy1 - iy0, ix1 - ix0), cap)
+        stamp_wall_distances(walls, x0 + ix0 * res, y0 + iy0 * res, res, cap, sub)
+        dist[iy0:iy1, ix0:ix1] = sub
         return dist, (iy0, iy1, ix0, ix1)
 
     def _log_likelihood(self, d: np.ndarray) -> np.ndarray:

@@ -22,13 +22,34 @@ def test_distance_equals_exact_distance_within_resolution(room: Map) -> None:
     got = field.distance_at(pts)
     # the cell value is exact at the cell centre; a point is within res / sqrt(2) of it
     assert np.max(np.abs(got - exact)) <= 0.05 * math.sqrt(0.5) + 1e-9
-    # at the cell centres it is exact (to round-off), except near a wall crossing
+    # at the cell centres it is exact (to round-off), wall junctions included
     cx = field.origin[0] + (np.arange(field.shape[1]) + 0.5) * field.resolution
     cy = field.origin[1] + (np.arange(field.shape[0]) + 0.5) * field.resolution
     gx, gy = np.meshgrid(cx[::7], cy[::7])
     centres = np.column_stack([gx.ravel(), gy.ravel()])
     err = np.abs(field.distance_at(centres) - np.minimum(room.distance_to_walls(centres), cap))
     assert err.max() < 1e-9
+
+
+def test_corridor_map_distances_are_exact_at_every_cell_centre() -> None:
+    """A random track's corridor map (about a hundred short walls meeting at junctions): the
+    compiled stamping gives the exact capped distance at every cell centre of the grid."""
+    from mobrob_gym.paths import random_track
+    from mobrob_gym.world.maps import make_map
+
+    rng = np.random.default_rng(5)
+    path = random_track(rng, length=12.0, bounds=(-6, -6, 6, 6), corridor=0.4, margin=0.2)
+    m = make_map("corridor", path, rng, wall_distance=0.6)
+    assert m.walls.shape[0] > 40
+    f = LikelihoodField(m.walls, m.bounds, max_range=4.0, resolution=0.05)
+    cx = f.origin[0] + (np.arange(f.shape[1]) + 0.5) * f.resolution
+    cy = f.origin[1] + (np.arange(f.shape[0]) + 0.5) * f.resolution
+    gx, gy = np.meshgrid(cx, cy)
+    exact = np.minimum(
+        m.distance_to_walls(np.column_stack([gx.ravel(), gy.ravel()])), f.far_distance
+    )
+    assert np.max(np.abs(f.distance.ravel() - exact)) < 1e-12
+    assert np.mean(exact < f.far_distance) > 0.1  # the walls' neighbourhood is on the grid
 
 
 def test_capped_table_equals_the_uncapped_mixture(room: Map) -> None:
@@ -41,9 +62,10 @@ def test_capped_table_equals_the_uncapped_mixture(room: Map) -> None:
     d = room.distance_to_walls(np.column_stack([gx.ravel(), gy.ravel()]))
     assert d.max() > 2 * f.far_distance  # the margin reaches far beyond the cap
     want = f._log_likelihood(d).astype(np.float32)
-    near_junction = np.abs(f.distance.ravel() - np.minimum(d, f.far_distance)) > 1e-9
-    assert near_junction.mean() < 0.01
-    assert np.array_equal(f.log_table[~near_junction], want[~near_junction])
+    assert np.max(np.abs(f.distance.ravel() - np.minimum(d, f.far_distance))) < 1e-12
+    # float32 table of float64 distances equal to round-off: equal but for the odd last bit
+    assert np.max(np.abs(f.log_table - want)) <= 1e-6 * np.max(np.abs(want))
+    assert np.mean(f.log_table == want) > 0.999
 
 
 def test_field_key_and_cache_reuse(room: Map, scanner, diff_model) -> None:
