@@ -53,9 +53,16 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs (overrides)")
     p.add_argument(
         "--vec-env",
-        choices=("dummy", "subproc"),
+        choices=("dummy", "subproc", "sharded"),
         default=None,
-        help="DummyVecEnv or SubprocVecEnv (overrides the config)",
+        help="DummyVecEnv, SubprocVecEnv (a process per env) or ShardedVecEnv (the envs "
+        "split over --vec-workers processes); overrides the config",
+    )
+    p.add_argument(
+        "--vec-workers",
+        type=int,
+        default=None,
+        help="processes of --vec-env sharded (default: the config's, else min(n_envs, cores))",
     )
     p.add_argument("--threads", type=int, default=1, help="torch threads")
     p.add_argument("--device", default="cpu", help="torch device")
@@ -203,8 +210,12 @@ def _cmd_train(args: argparse.Namespace) -> int:
             "seed": args.seed,
             "n_envs": args.n_envs,
             "vec_env": args.vec_env,
+            "vec_workers": args.vec_workers,
         }
-        config = config.replace(**{k: v for k, v in changes.items() if v is not None})
+        changes = {k: v for k, v in changes.items() if v is not None}
+        if args.vec_env not in (None, "sharded") and args.vec_workers is None:
+            changes["vec_workers"] = None  # the config's workers belong to its sharded env
+        config = config.replace(**changes)
         name = args.name or (
             f"{Path(args.config).stem}_{config.env_id.split('/')[-1]}_s{config.seed}"
         )

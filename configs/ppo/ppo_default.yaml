@@ -5,7 +5,9 @@
 # Start point (DESIGN.md section 5): batch_size 512, n_epochs 5, n_steps 256 x 8 envs.
 
 mobrob_gym/PathFollow-v0: &ppo_defaults
-  n_envs: 8                      # DummyVecEnv; on 2 cores it beats SubprocVecEnv
+  n_envs: 8
+  vec_env: sharded               # the 8 envs over min(8, cores) processes, this one included
+                                 # (agents/sharded_vec.py): same run as DummyVecEnv, bit for bit
   n_timesteps: 600_000           # [steps] (the shipped models: see README)
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
