@@ -59,39 +59,47 @@ def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarr
     out = np.full(p.shape[0], np.inf)
     if s.shape[0] == 0 or p.shape[0] == 0:
         return out
+    _nearest_segment_distance(p, _segment_rows(s), out)
+    return out
+
+
+def _segment_rows(s: np.ndarray) -> np.ndarray:
+    """Segments ``(S, 4)`` as the kernels' rows ``(S, 5)``: ``[ax, ay, ex, ey, 1 / |e|^2]``."""
     ax, ay = s[:, 0], s[:, 1]
     ex, ey = s[:, 2] - ax, s[:, 3] - ay
     ee = ex * ex + ey * ey
     inv_ee = np.divide(1.0, ee, out=np.zeros_like(ee), where=ee > 0)
-    k = np.ascontiguousarray(np.column_stack((ax, ay, ex, ey, inv_ee)))
-    _nearest_segment_distance(p, k, out)
-    return out
+    return np.ascontiguousarray(np.column_stack((ax, ay, ex, ey, inv_ee)))
+
+
+@kernel
+def _distance_to_segments(px, py, k):  # pragma: no cover - compiled
+    """Distance from ``(px, py)`` to the nearest segment of ``k`` (S, 5) rows ``[ax, ay, ex,
+    ey, 1 / |e|^2 (0 for a point)]``: start, direction, inverse squared length; NaN for NaN."""
+    if px != px or py != py:  # NaN, as numpy's expression gives
+        return math.nan
+    best = math.inf
+    for j in range(k.shape[0]):
+        wx = px - k[j, 0]
+        wy = py - k[j, 1]
+        ex = k[j, 2]
+        ey = k[j, 3]
+        t = (wx * ex + wy * ey) * k[j, 4]
+        t = min(max(t, 0.0), 1.0)
+        dx = wx - t * ex
+        dy = wy - t * ey
+        d2 = dx * dx + dy * dy
+        if d2 < best:
+            best = d2
+    return math.sqrt(best)
 
 
 @kernel
 def _nearest_segment_distance(p, k, out):  # pragma: no cover - compiled
-    """``out[i]`` = distance from ``p[i]`` to the nearest segment of ``k`` (S, 5) rows
-    ``[ax, ay, ex, ey, 1 / |e|^2 (0 for a point)]``: start, direction, inverse squared length."""
+    """``out[i]`` = distance from ``p[i]`` to the nearest segment of ``k`` (rows as in
+    :func:`_distance_to_segments`)."""
     for i in range(p.shape[0]):
-        px = p[i, 0]
-        py = p[i, 1]
-        if px != px or py != py:  # NaN, as numpy's expression gives
-            out[i] = math.nan
-            continue
-        best = math.inf
-        for j in range(k.shape[0]):
-            wx = px - k[j, 0]
-            wy = py - k[j, 1]
-            ex = k[j, 2]
-            ey = k[j, 3]
-            t = (wx * ex + wy * ey) * k[j, 4]
-            t = min(max(t, 0.0), 1.0)
-            dx = wx - t * ex
-            dy = wy - t * ey
-            d2 = dx * dx + dy * dy
-            if d2 < best:
-                best = d2
-        out[i] = math.sqrt(best)
+        out[i] = _distance_to_segments(p[i, 0], p[i, 1], k)
 
 
 def ring_edges(rings: Sequence[np.ndarray]) -> np.ndarray:
@@ -120,27 +128,51 @@ def inside_even_odd(points: np.ndarray, edges: np.ndarray) -> np.ndarray:
 
 def _rdp(points: np.ndarray, tol: float) -> np.ndarray:
     """Ramer-Douglas-Peucker: indices of the vertices of an open polyline kept within ``tol``."""
+    p = np.ascontiguousarray(points, dtype=np.float64)
+    keep = np.zeros(p.shape[0], dtype=np.bool_)
+    _rdp_keep(p, float(tol), keep)
+    return np.flatnonzero(keep)
+
+
+@kernel
+def _rdp_keep(points, tol, keep):  # pragma: no cover - compiled
+    """Mark in ``keep`` the vertices Ramer-Douglas-Peucker keeps: split each span at its vertex
+    farthest from the chord (the first of equals) while that is more than ``tol`` [m] off."""
     n = points.shape[0]
-    keep = np.zeros(n, dtype=bool)
-    keep[0] = keep[-1] = True
-    stack = [(0, n - 1)]
-    while stack:
-        i, j = stack.pop()
+    keep[0] = True
+    keep[n - 1] = True
+    stack = np.empty((n + 1, 2), dtype=np.int64)
+    stack[0, 0] = 0
+    stack[0, 1] = n - 1
+    top = 1
+    while top > 0:
+        top -= 1
+        i = stack[top, 0]
+        j = stack[top, 1]
         if j <= i + 1:
             continue
-        chord = points[j] - points[i]
-        sub = points[i + 1 : j] - points[i]
-        length = math.hypot(chord[0], chord[1])
-        if length > 0.0:
-            dist = np.abs(chord[0] * sub[:, 1] - chord[1] * sub[:, 0]) / length
-        else:
-            dist = np.hypot(sub[:, 0], sub[:, 1])
-        k = int(np.argmax(dist))
-        if dist[k] > tol:
-            m = i + 1 + k
+        c0 = points[j, 0] - points[i, 0]
+        c1 = points[j, 1] - points[i, 1]
+        length = math.hypot(c0, c1)
+        best = -1.0
+        m = i + 1
+        for q in range(i + 1, j):
+            s0 = points[q, 0] - points[i, 0]
+            s1 = points[q, 1] - points[i, 1]
+            if length > 0.0:
+                d = abs(c0 * s1 - c1 * s0) / length
+            else:
+                d = math.hypot(s0, s1)
+            if d > best:
+                best = d
+                m = q
+        if best > tol:
             keep[m] = True
-            stack.extend(((i, m), (m, j)))
-    return np.flatnonzero(keep)
+            stack[top, 0] = i
+            stack[top, 1] = m
+            stack[top + 1, 0] = m
+            stack[top + 1, 1] = j
+            top += 2
 
 
 def simplify_ring(ring: np.ndarray, tol: float) -> np.ndarray:
@@ -289,16 +321,32 @@ def _level_crossing(
     inside_from: np.ndarray, outside_to: np.ndarray, centre: np.ndarray, d: float
 ) -> np.ndarray:
     """Points ``(G, 2)`` where segments from a kept raw point to a removed one cross distance
-    ``d`` [m] from the centre line: found by bisection, all gaps at once."""
-    lo = np.zeros(inside_from.shape[0])
-    hi = np.ones(inside_from.shape[0])
-    step = outside_to - inside_from
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        far = point_segment_distance(inside_from + mid[:, None] * step, centre) >= d
-        lo = np.where(far, mid, lo)
-        hi = np.where(far, hi, mid)
-    return inside_from + lo[:, None] * step
+    ``d`` [m] from the centre line: found by bisection (40 halvings, compiled)."""
+    a = np.ascontiguousarray(inside_from, dtype=np.float64).reshape(-1, 2)
+    b = np.ascontiguousarray(outside_to, dtype=np.float64).reshape(-1, 2)
+    out = np.empty_like(a)
+    _bisect_level(a, b, _segment_rows(np.asarray(centre, dtype=np.float64).reshape(-1, 4)),
+                  float(d), out)  # fmt: skip
+    return out
+
+
+@kernel
+def _bisect_level(a, b, k, d, out):  # pragma: no cover - compiled
+    """``out[g]``: the point of ``a[g]``-``b[g]`` at distance ``d`` from the segments ``k``
+    (rows as in :func:`_distance_to_segments`), ``a[g]`` being at least ``d`` away."""
+    for g in range(a.shape[0]):
+        sx = b[g, 0] - a[g, 0]
+        sy = b[g, 1] - a[g, 1]
+        lo = 0.0
+        hi = 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if _distance_to_segments(a[g, 0] + mid * sx, a[g, 1] + mid * sy, k) >= d:
+                lo = mid
+            else:
+                hi = mid
+        out[g, 0] = a[g, 0] + lo * sx
+        out[g, 1] = a[g, 1] + lo * sy
 
 
 def offset_rings(pts: np.ndarray, closed: bool, d: float, tol: float) -> list[np.ndarray]:

@@ -335,3 +335,56 @@ def test_point_segment_distance_matches_the_numpy_expression():
     assert np.all(np.isinf(point_segment_distance(pts, np.zeros((0, 4)))))
     assert np.isnan(point_segment_distance(np.array([[np.nan, 0.0]]), segs)[0])
     assert point_segment_distance(np.array([[0.0, 1.0]]), ROOM)[0] == pytest.approx(1.0)
+
+
+def _rdp_reference(points: np.ndarray, tol: float) -> np.ndarray:
+    """The numpy Ramer-Douglas-Peucker the compiled one replaced."""
+    n = points.shape[0]
+    keep = np.zeros(n, dtype=bool)
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j <= i + 1:
+            continue
+        chord = points[j] - points[i]
+        sub = points[i + 1 : j] - points[i]
+        length = math.hypot(chord[0], chord[1])
+        if length > 0.0:
+            dist = np.abs(chord[0] * sub[:, 1] - chord[1] * sub[:, 0]) / length
+        else:
+            dist = np.hypot(sub[:, 0], sub[:, 1])
+        k = int(np.argmax(dist))
+        if dist[k] > tol:
+            keep[i + 1 + k] = True
+            stack.extend(((i, i + 1 + k), (i + 1 + k, j)))
+    return np.flatnonzero(keep)
+
+
+def _level_crossing_reference(a, b, centre, d):
+    """The numpy bisection the compiled one replaced."""
+    from mobrob_gym.world.map_geometry import point_segment_distance
+
+    lo, hi = np.zeros(a.shape[0]), np.ones(a.shape[0])
+    step = b - a
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        far = point_segment_distance(a + mid[:, None] * step, centre) >= d
+        lo, hi = np.where(far, mid, lo), np.where(far, hi, mid)
+    return a + lo[:, None] * step
+
+
+def test_compiled_rdp_and_level_crossing_equal_their_numpy_references():
+    from mobrob_gym.world.map_geometry import _level_crossing, _rdp
+
+    rng = np.random.default_rng(8)
+    for n in (2, 3, 10, 200):
+        walk = np.cumsum(rng.normal(0, 0.1, (n, 2)), axis=0)
+        walk[n // 2] = walk[0] if n > 3 else walk[n // 2]  # a closed chord (length 0) too
+        for tol in (0.0, 0.01, 0.1):
+            assert np.array_equal(_rdp(walk, tol), _rdp_reference(walk, tol))
+    centre = np.column_stack([np.arange(6.0), np.zeros(6), np.arange(1.0, 7.0), np.ones(6)])
+    a = np.column_stack([rng.uniform(0, 6, 50), rng.uniform(2.0, 3.0, 50)])  # >= 1 m away
+    b = np.column_stack([rng.uniform(0, 6, 50), rng.uniform(-0.2, 0.5, 50)])  # near the line
+    got = _level_crossing(a, b, centre, 0.8)
+    assert np.array_equal(got, _level_crossing_reference(a, b, centre, 0.8))
