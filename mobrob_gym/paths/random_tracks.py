@@ -156,6 +156,7 @@ def random_track(
     states: list[tuple[float, float, float, float, int]] = []
     samples = [np.empty((0, 2))]
     sample_s = [np.empty(0)]
+    joined: list[Any] = [None, None]  # samples and sample_s concatenated (None: stale)
     total, fails, tries, backtracks, best_total = 0.0, 0, 0, 0, 0.0
     centre = (0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]))
     half = (0.5 * (box[2] - box[0]), 0.5 * (box[3] - box[1]))
@@ -166,7 +167,9 @@ def random_track(
         m = max(1, math.ceil(seg.length / spacing))
         u = seg.length * np.arange(1, m + 1) / m
         pts, s_new = seg.point_at(u), s_start + u
-        old, s_old = np.concatenate(samples), np.concatenate(sample_s)
+        if joined[0] is None:  # the samples changed since the last test: join them again
+            joined[:] = np.concatenate(samples), np.concatenate(sample_s)
+        old, s_old = joined
         return _nearest_far_sample(pts, s_new, old, s_old, gap) >= clear + spacing
 
     while total < length - 1e-9:
@@ -194,7 +197,7 @@ def random_track(
                 p_left = 0.8 if math.sin(to_c) > 0 else 0.2
             turn = rng.uniform(*turns) * (1.0 if rng.random() < p_left else -1.0)
             turn = math.copysign(min(abs(turn), remaining / radius), turn)
-            seg = ArcSegment.from_start((x, y), h, radius, turn)
+            seg = ArcSegment.trusted_from_start(x, y, h, radius, turn)
         if _inside(seg, box) and far_enough(seg, total):
             states.append((x, y, h, total, len(samples)))
             segs.append(seg)
@@ -204,6 +207,7 @@ def random_track(
             u = seg.length * np.arange(1, m + 1) / m
             samples.append(seg.point_at(u))
             sample_s.append(total + u)
+            joined[0] = None
             total += seg.length
             fails = 0
             if total > best_total:
@@ -222,6 +226,7 @@ def random_track(
                 segs.pop()
                 x, y, h, total, n_samples = states.pop()
             del samples[n_samples:], sample_s[n_samples:]
+            joined[0] = None
             fails = 0
     return Path(segs, corridor=corridor, name="random")
 

@@ -149,6 +149,10 @@ class ArcSegment:
                 f"ArcSegment radius {radius} [m] x sweep {sweep} [rad] is shorter than "
                 f"{MIN_SEGMENT_LENGTH} m"
             )
+        self._setup(cx, cy, radius, start_angle, sweep)
+
+    def _setup(self, cx: float, cy: float, radius: float, start_angle: float, sweep: float) -> None:
+        """Fill the fields from checked plain floats."""
         self.cx, self.cy = cx, cy
         self.center = _readonly([cx, cy])
         self.radius = radius
@@ -178,6 +182,24 @@ class ArcSegment:
         sig = 1.0 if check_finite("ArcSegment sweep", sweep, "rad") > 0 else -1.0
         center = (x - sig * radius * math.sin(heading), y + sig * radius * math.cos(heading))
         return cls(center, radius, heading - sig * 0.5 * math.pi, sweep)
+
+    @classmethod
+    def trusted_from_start(
+        cls, x: float, y: float, heading: float, radius: float, sweep: float
+    ) -> ArcSegment:
+        """:meth:`from_start` without the argument checks, for a generator's own plain
+        floats (finite, ``radius > 0``, ``0 < |sweep| <= 2 pi``, ``radius |sweep| >=
+        MIN_SEGMENT_LENGTH``): the same segment, bit for bit."""
+        sig = 1.0 if sweep > 0 else -1.0
+        arc = cls.__new__(cls)
+        arc._setup(
+            x - sig * radius * math.sin(heading),
+            y + sig * radius * math.cos(heading),
+            radius,
+            heading - sig * 0.5 * math.pi,
+            sweep,
+        )
+        return arc
 
     def __repr__(self) -> str:
         return (

@@ -101,3 +101,18 @@ def test_arc_bbox_includes_axis_extremes() -> None:
 def test_bad_segments(make, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def test_trusted_from_start_is_from_start_bit_for_bit():
+    """The random-track generator's unchecked constructor builds the very same arc."""
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        x, y, h = rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-4, 4)
+        radius = rng.uniform(0.1, 5.0)
+        sweep = rng.uniform(0.01, 2 * math.pi) * rng.choice([-1.0, 1.0])
+        a = ArcSegment.from_start((x, y), h, radius, sweep)
+        b = ArcSegment.trusted_from_start(x, y, h, radius, sweep)
+        for name in ArcSegment.__slots__:
+            va, vb = getattr(a, name), getattr(b, name)
+            assert np.array_equal(va, vb) and np.asarray(va).dtype == np.asarray(vb).dtype, name
+        assert not b.end.flags.writeable
