@@ -8,7 +8,8 @@ pays a pipe round trip. Here the envs are split into ``n_workers`` contiguous sh
 worker. The workers step in parallel while the main process waits, so with ``n_workers`` =
 cores the envs use every core and the policy runs in between.
 
-Semantics are DummyVecEnv's (auto-reset, ``terminal_observation`` and ``TimeLimit.truncated``
+Semantics are DummyVecEnv's but for the infos, which are not deep-copied (see
+:class:`_ShardVecEnv`), (auto-reset, ``terminal_observation`` and ``TimeLimit.truncated``
 in ``infos``, ``reset_infos``, seeds and options used once at the next :meth:`reset`), and
 the results are the same arrays in the same order: a run with ShardedVecEnv is bit-identical
 to one with DummyVecEnv of the same env factories (tested). Workers start with
@@ -45,11 +46,46 @@ def shard_bounds(n_envs: int, n_workers: int) -> list[tuple[int, int]]:
     return list(itertools.pairwise(cuts))
 
 
+class _ShardVecEnv(DummyVecEnv):
+    """SB3's DummyVecEnv, whose ``step_wait`` deep-copies every info dict at every step (a
+    fifth of the time of a fast env's step); here ``copy_infos`` says what to do instead.
+    A worker passes ``False``: the pipe pickles the infos, which copies them. The main shard
+    passes ``True``: shallow copies of the dicts, and the terminal observation copied, so an
+    env that refills one observation buffer cannot change it. (An env must not mutate an info
+    it has returned; :class:`mobrob_gym.envs.PathFollowEnv` builds every one afresh.)"""
+
+    def __init__(self, fns: Sequence[Callable[[], gym.Env]], copy_infos: bool) -> None:
+        super().__init__(list(fns))
+        self._copy_infos = copy_infos
+
+    def step_wait(self) -> VecEnvStepReturn:
+        # DummyVecEnv.step_wait of stable-baselines3 2.x but for the copy of the infos
+        for i in range(self.num_envs):
+            obs, self.buf_rews[i], terminated, truncated, info = self.envs[i].step(self.actions[i])
+            self.buf_dones[i] = terminated or truncated
+            info["TimeLimit.truncated"] = truncated and not terminated
+            if self.buf_dones[i]:
+                info["terminal_observation"] = _copy_obs(obs) if self._copy_infos else obs
+                obs, self.reset_infos[i] = self.envs[i].reset()
+            self.buf_infos[i] = info
+            self._save_obs(i, obs)
+        infos = [dict(i) for i in self.buf_infos] if self._copy_infos else list(self.buf_infos)
+        return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
+
+
+def _copy_obs(obs: Any) -> Any:
+    if isinstance(obs, dict):
+        return {k: np.array(v) for k, v in obs.items()}
+    if isinstance(obs, tuple):
+        return tuple(np.array(v) for v in obs)
+    return np.array(obs)
+
+
 def _worker(remote: Any, parent_remote: Any, fns: CloudpickleWrapper) -> None:
     """Serve one shard: a DummyVecEnv of ``fns.var`` answering the main process's commands."""
     parent_remote.close()
     try:
-        venv = DummyVecEnv(list(fns.var))
+        venv = _ShardVecEnv(fns.var, copy_infos=False)
     except Exception as err:  # (a bad env config: say why in the main process)
         remote.send(err)
         remote.close()
@@ -73,7 +109,7 @@ def _worker(remote: Any, parent_remote: Any, fns: CloudpickleWrapper) -> None:
         remote.close()
 
 
-def _serve(venv: DummyVecEnv, cmd: str, data: Any) -> Any:
+def _serve(venv: _ShardVecEnv, cmd: str, data: Any) -> Any:
     """The answer to one command of the main process."""
     if cmd == "step":
         venv.step_async(data)
@@ -106,7 +142,7 @@ class _MainShard:
     command runs when sent (the main process sends to it last, after the workers)."""
 
     def __init__(self, fns: Sequence[Callable[[], gym.Env]]) -> None:
-        self.venv = DummyVecEnv(list(fns))
+        self.venv = _ShardVecEnv(fns, copy_infos=True)
         self._out: Any = None
 
     def send(self, msg: tuple[str, Any]) -> None:
