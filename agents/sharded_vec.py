@@ -39,11 +39,15 @@ __all__ = ["ShardedVecEnv", "shard_bounds"]
 
 
 def shard_bounds(n_envs: int, n_workers: int) -> list[tuple[int, int]]:
-    """Contiguous ``[lo, hi)`` env ranges of ``n_workers`` shards, sizes differing by at most 1."""
+    """Contiguous ``[lo, hi)`` env ranges of ``n_workers`` shards: the last (the main
+    process's, which also runs the policy) gets ``n_envs // n_workers`` envs, the others
+    share the rest evenly (sizes differing by at most 1)."""
     if n_workers < 1 or n_workers > n_envs:
         raise ValueError(f"n_workers must be in 1..n_envs ({n_envs}), got {n_workers}")
-    cuts = [round(i * n_envs / n_workers) for i in range(n_workers + 1)]
-    return list(itertools.pairwise(cuts))
+    last = n_envs // n_workers
+    rest, k = n_envs - last, n_workers - 1
+    cuts = [round(i * rest / k) for i in range(k + 1)] if k else [0]
+    return [*itertools.pairwise(cuts), (rest, n_envs)]
 
 
 class _ShardVecEnv(DummyVecEnv):

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from mobrob_gym.localisation.mcl_kernels import second_moment, weighted_mean_pose
+from mobrob_gym.localisation.mcl_kernels import pose_stats, second_moment, weighted_mean_pose
 
 __all__ = ["heaviest_cluster", "summarise", "weighted_pose_stats"]
 
@@ -48,9 +48,9 @@ def weighted_pose_stats(
     particles: np.ndarray, weights: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Weighted mean pose (3,) (circular heading) and covariance (3, 3) of ``(N, 3)`` particles."""
-    w = np.asarray(weights, dtype=np.float64)
-    mean = _mean_pose(particles, w)
-    return mean, _second_moment(particles, w, mean)
+    mean, cov = np.empty(3), np.empty((3, 3))
+    pose_stats(_f64(particles), _f64(weights), mean, cov)
+    return mean, cov
 
 
 def heaviest_cluster(

@@ -12,7 +12,9 @@ measurement before any estimate sees them.
 
 - **Motion** (the seed's trivial model, noise on the inputs): each particle moves by
   ``model.propagate`` with its own noised increments; a distance-kind increment ``d`` [m] gets
-  std ``a_rel |d| + a_abs``, an angle-kind increment std ``a_angle`` [rad].
+  std ``a_rel |d| + a_abs``, an angle-kind increment std ``a_angle`` [rad]. The stock odometry
+  models (``model.compiled_motion()``) do both in one compiled pass
+  (:func:`~mobrob_gym.world.kinematics.propagate_noised`, the same arithmetic).
 - **Measurement**: the range scan through the likelihood field (``likelihood_field.py``,
   ``scan_model.py``: robust ``z_hit`` Gaussian + ``z_rand`` mixture per beam, max-range beams
   skipped); GPS as an isotropic Gaussian on position (``gps_std``); compass as a von Mises
@@ -63,9 +65,10 @@ from mobrob_gym.localisation.config import MclConfig
 from mobrob_gym.localisation.free_space import FreeSpaceSampler, supports_fast_sampling
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
-from mobrob_gym.localisation.mcl_kernels import combine_normalise
+from mobrob_gym.localisation.mcl_kernels import add_compass_loglik, combine_normalise
 from mobrob_gym.localisation.resampling import get_resampler, systematic_resample_trusted
 from mobrob_gym.localisation.scan_model import ScanLikelihood
+from mobrob_gym.world.kinematics import propagate_noised
 
 __all__ = ["MonteCarloLocaliser", "field_key", "likelihood_field_for"]
 
@@ -147,6 +150,8 @@ class MonteCarloLocaliser(Localiser):
         self._k = dist.size
         self._std_rel = np.where(dist, n.a_rel, 0.0)
         self._std_abs = np.where(dist, n.a_abs, n.a_angle)
+        compiled = getattr(odometry_model, "compiled_motion", None)
+        self._motion = compiled() if compiled is not None else None  # propagate_noised args
         self._resampler = get_resampler(cfg.resampler)
         self._z = upper_quantile(cfg.kld_delta)
         self.field: LikelihoodField | None = None
@@ -297,11 +302,15 @@ class MonteCarloLocaliser(Localiser):
         if u.shape != (self._k,) or not math.isfinite(float(u.sum())):
             raise increments_error(increments, self.model, self._k)
         self.resample_if_due()
-        std = np.abs(u) * self._std_rel + self._std_abs
-        noised = self.rng.standard_normal((self._p.shape[0], self._k))
-        noised *= std
-        noised += u
-        self._p = np.asarray(self.model.propagate(self._p, noised), dtype=np.float64)
+        z = self.rng.standard_normal((self._p.shape[0], self._k))
+        if self._motion is not None:  # the stock models: noise and motion in one compiled pass
+            out = np.empty_like(self._p)
+            propagate_noised(self._p, u, self._std_rel, self._std_abs, z, *self._motion, out)
+            self._p = out
+        else:
+            z *= np.abs(u) * self._std_rel + self._std_abs
+            z += u
+            self._p = np.asarray(self.model.propagate(self._p, z), dtype=np.float64)
         self._estimate = None
 
     # -- resampling -------------------------------------------------------------------------
@@ -377,9 +386,9 @@ class MonteCarloLocaliser(Localiser):
             if not math.isfinite(z):
                 raise ValueError(f"readings.compass must be finite [rad], got {compass!r}")
             kappa = 1.0 / sm.compass_std**2
-            c = (np.cos(p[:, 2] - z) - 1.0) * kappa
-            c += 0.5 * (math.log(kappa) - _LOG_2PI)
-            ll = c if ll is None else ll + c
+            if ll is None:  # else the scan model's buffer or a sum made here: added in place
+                ll = np.zeros(p.shape[0])
+            add_compass_loglik(p, z, kappa, 0.5 * (math.log(kappa) - _LOG_2PI), ll)
             terms += 1
         beacons = reading(readings, "beacons") if sm.use_beacons else None
         if beacons is not None and np.size(beacons):
@@ -476,9 +485,7 @@ class MonteCarloLocaliser(Localiser):
             pose, cov, _ = summarise(
                 self._p, self._w, bounds, cfg.cluster_radius, cfg.cluster_heading
             )
-            valid = (
-                not self._degenerate and bool(np.all(np.isfinite(pose))) and np.isfinite(cov).all()
-            )
+            valid = not self._degenerate and math.isfinite(float(pose.sum() + cov.sum()))
             n = self._p.shape[0]
             self._estimate = Estimate(pose, cov, self._ess / n, bool(valid))
         e = self._estimate

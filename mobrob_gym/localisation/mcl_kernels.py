@@ -6,9 +6,11 @@ compares it with (``tests/localisation/test_mcl_kernels.py``):
 
 - :func:`scan_loglik` -- the scan model's sum over beams of the likelihood-field table at
   each particle's beam end points (reference: the ``(N, B)`` numpy expression);
+- :func:`add_compass_loglik` -- the compass term (von Mises) added to a log-likelihood;
 - :func:`combine_normalise` -- ``logw = prior + beta * ll`` normalised (logsumexp), the
   weights, their ESS and the log of the weighted mean likelihood;
-- :func:`weighted_mean_pose`, :func:`second_moment` -- :mod:`belief`'s summaries;
+- :func:`weighted_mean_pose`, :func:`second_moment` -- :mod:`belief`'s summaries (both at
+  once: :func:`pose_stats`);
 - :func:`systematic_pick` -- systematic resampling's search (``np.searchsorted`` on the
   cumulative weights, side right).
 """
@@ -22,7 +24,9 @@ import numpy as np
 from mobrob_gym.jit import kernel
 
 __all__ = [
+    "add_compass_loglik",
     "combine_normalise",
+    "pose_stats",
     "scan_loglik",
     "second_moment",
     "systematic_pick",
@@ -99,6 +103,14 @@ def combine_normalise(prior, ll, beta, logw, w):  # pragma: no cover - compiled
 
 
 @kernel
+def add_compass_loglik(p, z, kappa, const, ll):  # pragma: no cover - compiled
+    """``ll[i] += (cos(p[i, 2] - z) - 1) kappa + const``: a compass reading ``z`` [rad] as a
+    von Mises density of concentration ``kappa`` (``const`` its log normaliser) per particle."""
+    for i in range(p.shape[0]):
+        ll[i] = ll[i] + ((math.cos(p[i, 2] - z) - 1.0) * kappa + const)
+
+
+@kernel
 def weighted_mean_pose(p, w, out):  # pragma: no cover - compiled
     """``out`` (3,) = weighted mean x, y and the circular mean heading of ``p`` (N, 3)."""
     total = 0.0
@@ -143,6 +155,14 @@ def second_moment(p, w, about, cov):  # pragma: no cover - compiled
     cov[1, 1] = acc[3] * inv
     cov[1, 2] = cov[2, 1] = acc[4] * inv
     cov[2, 2] = acc[5] * inv
+
+
+@kernel
+def pose_stats(p, w, mean, cov):  # pragma: no cover - compiled
+    """:func:`weighted_mean_pose` into ``mean`` (3,), then :func:`second_moment` about it
+    into ``cov`` (3, 3): one call instead of two."""
+    weighted_mean_pose(p, w, mean)
+    second_moment(p, w, mean, cov)
 
 
 @kernel

@@ -98,6 +98,38 @@ def _advance(poses: np.ndarray, d_forward: ArrayLike, d_theta: ArrayLike) -> np.
     return out
 
 
+MOTION_DIFFERENTIAL, MOTION_TRICYCLE, MOTION_ACKERMANN = 0, 1, 2  # propagate_noised's models
+
+
+@kernel
+def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no cover - compiled
+    """MCL's motion update in one pass: ``out[i]`` = ``p[i]`` (N, 3) moved by the increments
+    ``u + (rel |u| + absolute) * z[i]`` (k,), ``z`` (N, k) standard normal draws, through
+    ``model``: ``MOTION_DIFFERENTIAL`` (``c0`` = wheel base), ``MOTION_TRICYCLE`` (``c0`` =
+    axle distance, ``c1`` = -1 rear-steered else 1) or ``MOTION_ACKERMANN`` (``c0`` =
+    wheelbase). The arithmetic of ``propagate`` of the odometry models, step for step."""
+    k = u.shape[0]
+    std = np.empty(k)
+    for j in range(k):
+        std[j] = abs(u[j]) * rel[j] + absolute[j]
+    for i in range(p.shape[0]):
+        a = z[i, 0] * std[0] + u[0]
+        b = z[i, 1] * std[1] + u[1]
+        if model == MOTION_DIFFERENTIAL:
+            d_forward = 0.5 * (a + b)
+            d_theta = (a - b) / c0
+        elif model == MOTION_TRICYCLE:
+            d_theta = c1 * a * math.sin(b) / c0
+            d_forward = a * math.cos(b)
+        else:
+            d_forward = 0.5 * (a + b)
+            d_theta = d_forward * math.tan(z[i, 2] * std[2] + u[2]) / c0
+        th = p[i, 2] + d_theta
+        out[i, 0] = p[i, 0] + d_forward * math.cos(th)
+        out[i, 1] = p[i, 1] + d_forward * math.sin(th)
+        out[i, 2] = (th + _PI) % _TWO_PI - _PI
+
+
 @kernel
 def advance_poses(p, d_forward, d_theta, out):  # pragma: no cover - compiled
     """:func:`_advance` for ``p`` (N, 3) and increments (N,), into ``out`` (N, 3)."""
@@ -237,6 +269,11 @@ class OdometryModel:
     def _step(self, poses: np.ndarray, *columns: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
+    def compiled_motion(self) -> tuple[int, float, float] | None:
+        """``(model, c0, c1)`` of :func:`propagate_noised` for this model, or None (then a
+        localiser noises the increments and calls :meth:`propagate`)."""
+        return None
+
     def __repr__(self) -> str:
         fields = ", ".join(f"{k}={v!r}" for k, v in vars(self).items())
         return f"{type(self).__name__}({fields})"
@@ -260,6 +297,11 @@ class DiffDriveOdometry(OdometryModel):
     def _step(self, poses, d_right, d_left):
         return diff_drive_step(poses, d_right, d_left, self.wheel_base)
 
+    def compiled_motion(self) -> tuple[int, float, float] | None:
+        if type(self) is not DiffDriveOdometry:  # a subclass may move differently
+            return None
+        return MOTION_DIFFERENTIAL, self.wheel_base, 0.0
+
 
 class TricycleOdometry(OdometryModel):
     """Tricycle: increments ``(d_steer [m], steer_angle [rad])``; axle distance l [m].
@@ -278,6 +320,11 @@ class TricycleOdometry(OdometryModel):
     def _step(self, poses, d_steer, alpha):
         return tricycle_step(poses, d_steer, alpha, self.axle_distance, self.rear_steered)
 
+    def compiled_motion(self) -> tuple[int, float, float] | None:
+        if type(self) is not TricycleOdometry:
+            return None
+        return MOTION_TRICYCLE, self.axle_distance, -1.0 if self.rear_steered else 1.0
+
 
 class AckermannOdometry(OdometryModel):
     """Ackermann: increments ``(d_rear_right [m], d_rear_left [m], steer_angle [rad])``.
@@ -293,3 +340,8 @@ class AckermannOdometry(OdometryModel):
 
     def _step(self, poses, d_rr, d_rl, delta):
         return ackermann_step(poses, d_rr, d_rl, delta, self.wheelbase)
+
+    def compiled_motion(self) -> tuple[int, float, float] | None:
+        if type(self) is not AckermannOdometry:
+            return None
+        return MOTION_ACKERMANN, self.wheelbase, 0.0

@@ -41,8 +41,10 @@ def _rollout(venv, steps: int, seed: int = 4):
 
 def test_shard_bounds_split_the_envs_evenly():
     assert shard_bounds(8, 2) == [(0, 4), (4, 8)]
-    assert shard_bounds(5, 3) == [(0, 2), (2, 3), (3, 5)]
+    assert shard_bounds(8, 3) == [(0, 3), (3, 6), (6, 8)]  # the main process's is the last
+    assert shard_bounds(5, 3) == [(0, 2), (2, 4), (4, 5)]
     assert shard_bounds(3, 3) == [(0, 1), (1, 2), (2, 3)]
+    assert shard_bounds(3, 1) == [(0, 3)]
     for bad in (0, 4):
         with pytest.raises(ValueError, match=r"n_workers must be in 1\.\.n_envs"):
             shard_bounds(3, bad)

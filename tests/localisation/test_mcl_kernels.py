@@ -10,7 +10,14 @@ from scipy.special import logsumexp
 
 from mobrob_gym.localisation import mcl_kernels as K
 from mobrob_gym.localisation.belief import weighted_pose_stats
-from mobrob_gym.world.kinematics import _advance, advance_poses
+from mobrob_gym.world.kinematics import (
+    AckermannOdometry,
+    DiffDriveOdometry,
+    TricycleOdometry,
+    _advance,
+    advance_poses,
+    propagate_noised,
+)
 
 
 def _particles(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -88,3 +95,61 @@ def test_advance_kernel_matches_the_broadcast_path() -> None:
     want = np.array([_advance(p[i], d_fwd[i], d_th[i]) for i in range(300)])
     np.testing.assert_allclose(got, want, atol=1e-12)
     assert np.all(np.abs(got[:, 2]) <= math.pi)
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        DiffDriveOdometry(0.3),
+        TricycleOdometry(0.5),
+        TricycleOdometry(0.5, rear_steered=True),
+        AckermannOdometry(0.6),
+    ],
+    ids=repr,
+)
+def test_propagate_noised_is_noise_then_propagate(model) -> None:
+    """The compiled motion update equals noising the increments and ``model.propagate``."""
+    from mobrob_gym.localisation.base import kind_masks
+
+    rng = np.random.default_rng(4)
+    n, k = 300, model.n_increments
+    p = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-math.pi, math.pi, n)])
+    dist, _ = kind_masks(model)
+    rel, absolute = np.where(dist, 0.1, 0.0), np.where(dist, 0.002, 0.02)
+    for u in (rng.normal(0, 0.05, k), np.zeros(k)):
+        z = rng.standard_normal((n, k))
+        want = model.propagate(p, u + (np.abs(u) * rel + absolute) * z)
+        got = np.empty((n, 3))
+        propagate_noised(p, u, rel, absolute, z, *model.compiled_motion(), got)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+
+
+def test_subclassed_models_keep_their_own_motion() -> None:
+    class Skids(DiffDriveOdometry):
+        def _step(self, poses, d_right, d_left):
+            return super()._step(poses, 0.9 * d_right, 0.9 * d_left)
+
+    assert Skids(0.3).compiled_motion() is None
+    assert DiffDriveOdometry(0.3).compiled_motion() is not None
+
+
+def test_add_compass_loglik_is_the_von_mises_expression() -> None:
+    rng = np.random.default_rng(9)
+    p = np.column_stack([rng.normal(size=(500, 2)), rng.uniform(-math.pi, math.pi, 500)])
+    ll = rng.normal(size=500)
+    kappa, const, z = 400.0, 1.7, 2.9
+    want = ll + ((np.cos(p[:, 2] - z) - 1.0) * kappa + const)
+    K.add_compass_loglik(p, z, kappa, const, ll)
+    assert np.array_equal(ll, want)
+
+
+def test_pose_stats_is_mean_then_second_moment() -> None:
+    rng = np.random.default_rng(10)
+    p = np.column_stack([rng.normal(size=(300, 2)), rng.uniform(-math.pi, math.pi, 300)])
+    w = rng.uniform(size=300)
+    mean, cov = np.empty(3), np.empty((3, 3))
+    K.pose_stats(p, w, mean, cov)
+    want_mean, want_cov = np.empty(3), np.empty((3, 3))
+    K.weighted_mean_pose(p, w, want_mean)
+    K.second_moment(p, w, want_mean, want_cov)
+    assert np.array_equal(mean, want_mean) and np.array_equal(cov, want_cov)
