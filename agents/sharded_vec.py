@@ -39,14 +39,17 @@ __all__ = ["ShardedVecEnv", "shard_bounds"]
 
 
 def shard_bounds(n_envs: int, n_workers: int) -> list[tuple[int, int]]:
-    """Contiguous ``[lo, hi)`` env ranges of ``n_workers`` shards: the last (the main
-    process's, which also runs the policy) gets ``n_envs // n_workers`` envs, the others
-    share the rest evenly (sizes differing by at most 1)."""
+    """Contiguous ``[lo, hi)`` env ranges of ``n_workers`` shards. The last is the main
+    process's, which also runs the policy (in PPO's rollouts about as long as 1.5-2 env steps
+    per vec step here): it gets one env fewer than an even share (at least one); the
+    others share the rest evenly (sizes differing by at most 1)."""
     if n_workers < 1 or n_workers > n_envs:
         raise ValueError(f"n_workers must be in 1..n_envs ({n_envs}), got {n_workers}")
-    last = n_envs // n_workers
+    if n_workers == 1:
+        return [(0, n_envs)]
+    last = max(1, round(n_envs / n_workers) - 1)
     rest, k = n_envs - last, n_workers - 1
-    cuts = [round(i * rest / k) for i in range(k + 1)] if k else [0]
+    cuts = [round(i * rest / k) for i in range(k + 1)]
     return [*itertools.pairwise(cuts), (rest, n_envs)]
 
 

@@ -32,8 +32,12 @@ measurement before any estimate sees them.
   are exponential averages (rates ``alpha_slow << alpha_fast``) of the measurement likelihood
   per measurement term (the geometric mean over beams and readings of the weighted mean
   likelihood, so the number of beams does not set the scale); at resampling
-  ``round(max(0, 1 - w_fast / w_slow) * N)`` particles are replaced by poses drawn uniformly
-  over ``map.free_space_sample`` with a uniform heading, and both averages restart (as Nav2).
+  ``round(max(0, 1 - w_fast / w_slow) * N)`` particles (picked uniformly, without
+  replacement) are replaced by poses drawn uniformly over ``map.free_space_sample`` with a
+  uniform heading; both averages carry on, as in Thrun's table (Nav2 AMCL restarts them after
+  an injection, which injects less often). The poses come from a pool of 64
+  drawn at once (i.i.d.: the same distribution; one draw of many costs about what a draw of
+  one does), refilled when it runs short.
 - **KLD-sampling** (``kld.py``) when ``kld`` is on: the count adapts in ``[n_min, n_max]`` at
   each resampling.
 - **Global mode**: particles uniform over the map's free space (``n_max`` of them with KLD on,
@@ -73,6 +77,7 @@ from mobrob_gym.world.kinematics import propagate_noised
 __all__ = ["MonteCarloLocaliser", "field_key", "likelihood_field_for"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
+_INJECTION_POOL = 64  # free-space poses drawn at once for augmented-MCL injection [-]
 
 
 def likelihood_field_for(map: Any, max_range: float, config: MclConfig) -> LikelihoodField:
@@ -204,6 +209,7 @@ class MonteCarloLocaliser(Localiser):
         self.last_injected = 0
         self.total_injected = 0
         self.last_temper = 1.0
+        self._pool, self._pool_next = np.zeros((0, 3)), 0  # injection poses, next unused
 
     # -- state ------------------------------------------------------------------------------
     @property
@@ -275,6 +281,18 @@ class MonteCarloLocaliser(Localiser):
         th = self.rng.uniform(-math.pi, math.pi, n)
         return np.column_stack([xy, th])
 
+    def _injected_poses(self, n: int) -> np.ndarray:
+        """``n`` poses uniform over the free space for augmented-MCL injection, served from a
+        pool of ``_INJECTION_POOL`` drawn at once (i.i.d., so distributed as if each were
+        drawn when needed; one draw of free-space points costs about as much for 64 as for
+        one); refilled when it runs short, emptied at :meth:`reset`."""
+        if self._pool.shape[0] - self._pool_next < n:
+            self._pool = self._uniform_free(max(n, _INJECTION_POOL))
+            self._pool_next = 0
+        i = self._pool_next
+        self._pool_next = i + n
+        return self._pool[i : i + n]
+
     def reset(
         self,
         pose: np.ndarray | None = None,
@@ -293,6 +311,7 @@ class MonteCarloLocaliser(Localiser):
             self._set(p)
         self._log_slow = self._log_fast = None
         self.n_resamples = self.last_injected = self.total_injected = 0
+        self._pool, self._pool_next = np.zeros((0, 3)), 0
 
     # -- motion -----------------------------------------------------------------------------
     def predict(self, increments: np.ndarray) -> None:
@@ -349,8 +368,11 @@ class MonteCarloLocaliser(Localiser):
         new = self._p[idx]
         if n_inject > 0:
             n_inject = min(n_inject, new.shape[0])
-            where = self.rng.choice(new.shape[0], size=n_inject, replace=False)
-            new[where] = self._uniform_free(n_inject)
+            if n_inject == 1:  # the usual case; rng.choice costs ~10 us even for one
+                where = self.rng.integers(new.shape[0], size=1)
+            else:
+                where = self.rng.choice(new.shape[0], size=n_inject, replace=False)
+            new[where] = self._injected_poses(n_inject)
             self.last_injected = n_inject
             self.total_injected += n_inject
         self._set(new)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import itertools
 
 import numpy as np
 import pytest
@@ -40,11 +41,19 @@ def _rollout(venv, steps: int, seed: int = 4):
 
 
 def test_shard_bounds_split_the_envs_evenly():
-    assert shard_bounds(8, 2) == [(0, 4), (4, 8)]
-    assert shard_bounds(8, 3) == [(0, 3), (3, 6), (6, 8)]  # the main process's is the last
+    assert shard_bounds(8, 2) == [(0, 5), (5, 8)]  # the main process's, the last, is smaller
+    assert shard_bounds(8, 3) == [(0, 3), (3, 6), (6, 8)]
     assert shard_bounds(5, 3) == [(0, 2), (2, 4), (4, 5)]
     assert shard_bounds(3, 3) == [(0, 1), (1, 2), (2, 3)]
+    assert shard_bounds(2, 2) == [(0, 1), (1, 2)]
     assert shard_bounds(3, 1) == [(0, 3)]
+    for n in range(1, 20):
+        for k in range(1, n + 1):
+            b = shard_bounds(n, k)
+            assert len(b) == k and b[0][0] == 0 and b[-1][1] == n
+            assert all(lo < hi for lo, hi in b) and all(
+                a[1] == c[0] for a, c in itertools.pairwise(b)
+            )
     for bad in (0, 4):
         with pytest.raises(ValueError, match=r"n_workers must be in 1\.\.n_envs"):
             shard_bounds(3, bad)

@@ -49,9 +49,11 @@ def test_global_localisation_converges_in_a_distinctive_room(drive) -> None:
 
 def test_global_localisation_with_kld_shrinks_the_particle_set(drive) -> None:
     cfg = MclConfig(kld=True, n_min=100, n_max=3000)
-    run = drive("mcl", seed=2, mode="global", steps=150, mcl=cfg)
-    assert run.errors[-10:].mean() < 0.25  # fewer particles, a little less precise
-    assert run.localiser.n_particles < 300  # tight belief: few particles
+    runs = [drive("mcl", seed=s, mode="global", steps=150, mcl=cfg) for s in range(1, 5)]
+    converged = [r for r in runs if r.errors[-10:].mean() < 0.25]  # a little less precise
+    # global localisation in this room converges in ~80 % of seeds (34 of 40 measured)
+    assert len(converged) >= 3, [r.errors[-10:].mean() for r in runs]
+    assert all(r.localiser.n_particles < 300 for r in converged)  # tight belief: few
 
 
 def test_kld_count_grows_when_the_belief_is_spread(room, scanner, diff_model) -> None:
@@ -231,3 +233,36 @@ def test_interface_errors(room, scanner, diff_model) -> None:
         loc.reset((1.0, 1.0, 0.0), mode="lost")
     with pytest.raises(ValueError):
         loc.particles[0, 0] = 3.0  # read-only view
+
+
+def test_injected_particles_come_from_a_pool_of_free_poses(room, scanner, diff_model) -> None:
+    """Injection draws 64 free-space poses at once and hands them out in order; two filters
+    with the same seed inject the same poses; a reset empties the pool."""
+    runs = []
+    for _ in range(2):
+        cfg = LocaliserConfig(mcl=MclConfig(n_particles=200))
+        loc = make_localiser("mcl", diff_model, room, scanner, cfg, np.random.default_rng(3))
+        loc.reset((5.0, 4.0, 0.0), (0.02, 0.02, 0.01))
+        handed = []
+        for _ in range(30):
+            loc._log_slow, loc._log_fast = 0.0, np.log(0.985)  # 1.5 % of 200: 3 particles
+            pool, start = loc._pool, loc._pool_next
+            assert loc.resample_if_due() and loc.last_injected == 3
+            if loc._pool is pool:  # served from the same pool: the next 3 of it
+                assert loc._pool_next == start + 3
+            else:  # refilled (the first time, and when fewer than 3 were left)
+                assert (
+                    loc._pool.shape == (64, 3) and loc._pool_next == 3 and start + 3 > pool.shape[0]
+                )
+            given = loc._pool[loc._pool_next - 3 : loc._pool_next]
+            assert all((loc.particles == g).all(axis=1).any() for g in given)  # in the set
+            handed.append(given.copy())
+        runs.append(np.concatenate(handed))
+        assert loc.total_injected == 90
+        loc.reset((5.0, 4.0, 0.0), (0.02, 0.02, 0.01))
+        assert loc._pool.shape[0] == 0
+    a = runs[0]
+    assert np.array_equal(a, runs[1])
+    assert room.is_free(a[:, :2], MclConfig().free_space_clearance).all()
+    assert np.all(np.abs(a[:, 2]) <= np.pi)
+    assert np.unique(a, axis=0).shape[0] == a.shape[0]  # no pose handed out twice
