@@ -6,8 +6,8 @@
 
 mobrob_gym/PathFollow-v0: &ppo_defaults
   n_envs: 8
-  vec_env: sharded               # the 8 envs over min(8, cores) processes, this one included
-                                 # (agents/sharded_vec.py): same run as DummyVecEnv, bit for bit
+  vec_env: dummy                 # on this 2-core machine "sharded" (agents/sharded_vec.py: the
+                                 # envs over processes, the same run bit for bit) is no faster
   n_timesteps: 600_000           # [steps] (the shipped models: see README)
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
