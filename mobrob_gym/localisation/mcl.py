@@ -69,8 +69,12 @@ from mobrob_gym.localisation.config import MclConfig
 from mobrob_gym.localisation.free_space import FreeSpaceSampler, supports_fast_sampling
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
-from mobrob_gym.localisation.mcl_kernels import add_compass_loglik, combine_normalise
-from mobrob_gym.localisation.resampling import get_resampler, systematic_resample_trusted
+from mobrob_gym.localisation.mcl_kernels import (
+    add_compass_loglik,
+    combine_normalise,
+    systematic_gather,
+)
+from mobrob_gym.localisation.resampling import get_resampler
 from mobrob_gym.localisation.scan_model import ScanLikelihood
 from mobrob_gym.world.kinematics import propagate_noised
 
@@ -210,6 +214,7 @@ class MonteCarloLocaliser(Localiser):
         self.total_injected = 0
         self.last_temper = 1.0
         self._pool, self._pool_next = np.zeros((0, 3)), 0  # injection poses, next unused
+        self._uniform = (np.zeros(0), np.zeros(0))  # uniform log-weights and weights
 
     # -- state ------------------------------------------------------------------------------
     @property
@@ -240,8 +245,9 @@ class MonteCarloLocaliser(Localiser):
     def _set(self, particles: np.ndarray) -> None:
         n = particles.shape[0]
         self._p = particles
-        self._logw = np.full(n, -math.log(n))
-        self._w = np.full(n, 1.0 / n)
+        if self._uniform[0].shape[0] != n:  # shared, never written in place (see _normalise)
+            self._uniform = (_read_only(np.full(n, -math.log(n))), _read_only(np.full(n, 1.0 / n)))
+        self._logw, self._w = self._uniform
         self._ess = float(n)
         self._estimate = None
         self._degenerate = False
@@ -318,7 +324,7 @@ class MonteCarloLocaliser(Localiser):
         """Resample if due (see :meth:`resample_if_due`), then move every particle (noised)."""
         self._require()
         u = np.asarray(increments, dtype=np.float64)
-        if u.shape != (self._k,) or not math.isfinite(float(u.sum())):
+        if u.shape != (self._k,) or not all(map(math.isfinite, u.tolist())):
             raise increments_error(increments, self.model, self._k)
         self.resample_if_due()
         z = self.rng.standard_normal((self._p.shape[0], self._k))
@@ -349,30 +355,30 @@ class MonteCarloLocaliser(Localiser):
         if self._ess >= cfg.resample_threshold * n and n_inject == 0:
             return False
         if cfg.kld:
-            idx = kld_resample(
-                self._p,
-                self._w,
-                self.rng,
-                self._resampler,
-                n_min=cfg.n_min,
-                n_max=cfg.n_max,
-                epsilon=cfg.kld_epsilon,
-                z=self._z,
-                bin_xy=cfg.kld_bin_xy,
-                bin_theta=cfg.kld_bin_theta,
-            )
-        elif self._fast_resample:  # the weights are finite and normalised: skip the checks
-            idx = systematic_resample_trusted(self._w, self.rng)
+            new = self._p[
+                kld_resample(
+                    self._p,
+                    self._w,
+                    self.rng,
+                    self._resampler,
+                    n_min=cfg.n_min,
+                    n_max=cfg.n_max,
+                    epsilon=cfg.kld_epsilon,
+                    z=self._z,
+                    bin_xy=cfg.kld_bin_xy,
+                    bin_theta=cfg.kld_bin_theta,
+                )
+            ]
+        elif self._fast_resample:  # systematic on the filter's own normalised weights
+            new = np.empty_like(self._p)
+            systematic_gather(self._p, self._w, self.rng.random(), new)
         else:
-            idx = self._resampler(self._w, self.rng)
-        new = self._p[idx]
+            new = self._p[self._resampler(self._w, self.rng)]
         if n_inject > 0:
             n_inject = min(n_inject, new.shape[0])
-            if n_inject == 1:  # the usual case; rng.choice costs ~10 us even for one
-                where = self.rng.integers(new.shape[0], size=1)
-            else:
-                where = self.rng.choice(new.shape[0], size=n_inject, replace=False)
-            new[where] = self._injected_poses(n_inject)
+            new[_distinct_indexes(self.rng, new.shape[0], n_inject)] = self._injected_poses(
+                n_inject
+            )
             self.last_injected = n_inject
             self.total_injected += n_inject
         self._set(new)
@@ -518,6 +524,20 @@ class MonteCarloLocaliser(Localiser):
             return tuple(float(b) for b in self.map.bounds)  # type: ignore[return-value]
         lo, hi = self._p[:, :2].min(axis=0), self._p[:, :2].max(axis=0)
         return (float(lo[0]), float(lo[1]), float(hi[0]) + 1e-9, float(hi[1]) + 1e-9)
+
+
+def _distinct_indexes(rng: np.random.Generator, n: int, k: int) -> np.ndarray:
+    """``k`` distinct indexes uniform over ``range(n)``: a uniformly random k-subset (its order
+    is not random; the injected poses are i.i.d., so that does not matter). Small ``k`` (augmented MCL injects a few particles at a time): Floyd's
+    algorithm on ``k`` uniforms of one ``rng.random`` call (``rng.choice`` costs ~20 us however
+    few are asked for); else ``rng.choice``."""
+    if k > 16:
+        return rng.choice(n, size=k, replace=False)
+    picked: list[int] = []
+    for r, top in zip(rng.random(k).tolist(), range(n - k + 1, n + 1), strict=True):
+        t = min(int(r * top), top - 1)  # uniform in range(top)
+        picked.append(top - 1 if t in picked else t)
+    return np.array(picked, dtype=np.int64)
 
 
 def _log_ema(log_avg: float, log_x: float, alpha: float) -> float:

@@ -12,7 +12,7 @@ compares it with (``tests/localisation/test_mcl_kernels.py``):
 - :func:`weighted_mean_pose`, :func:`second_moment` -- :mod:`belief`'s summaries (both at
   once: :func:`pose_stats`);
 - :func:`systematic_pick` -- systematic resampling's search (``np.searchsorted`` on the
-  cumulative weights, side right).
+  cumulative weights, side right); :func:`systematic_gather` the resampled rows themselves.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ __all__ = [
     "pose_stats",
     "scan_loglik",
     "second_moment",
+    "systematic_gather",
     "systematic_pick",
     "weighted_mean_pose",
 ]
@@ -185,6 +186,28 @@ def systematic_pick(w, u, out):  # pragma: no cover - compiled
             i += 1
             cum += w[i] * inv
         out[j] = i
+
+
+@kernel
+def systematic_gather(p, w, u, out):  # pragma: no cover - compiled
+    """``out[j] = p[i_j]`` (rows) for the indexes ``i_j`` of :func:`systematic_pick` (``w``,
+    ``u``): the resampled particle set in one pass, without an index array."""
+    n = w.shape[0]
+    if n == 0:
+        return
+    total = 0.0
+    for i in range(n):
+        total += w[i]
+    inv = 1.0 / total
+    i = 0
+    cum = w[0] * inv
+    for j in range(out.shape[0]):
+        pos = (u + j) / n
+        while cum <= pos and i < n - 1:
+            i += 1
+            cum += w[i] * inv
+        for c in range(p.shape[1]):
+            out[j, c] = p[i, c]
 
 
 @kernel

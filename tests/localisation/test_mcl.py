@@ -266,3 +266,24 @@ def test_injected_particles_come_from_a_pool_of_free_poses(room, scanner, diff_m
     assert room.is_free(a[:, :2], MclConfig().free_space_clearance).all()
     assert np.all(np.abs(a[:, 2]) <= np.pi)
     assert np.unique(a, axis=0).shape[0] == a.shape[0]  # no pose handed out twice
+
+
+def test_distinct_indexes_are_a_uniform_random_subset() -> None:
+    """Floyd's algorithm: every k-subset of range(n) equally likely, no repeats."""
+    from collections import Counter
+
+    from mobrob_gym.localisation.mcl import _distinct_indexes
+
+    rng = np.random.default_rng(0)
+    draws = 30_000
+    subsets = Counter()
+    for _ in range(draws):
+        idx = _distinct_indexes(rng, 5, 2)
+        assert idx.dtype == np.int64 and len(set(idx.tolist())) == 2 and idx.min() >= 0
+        subsets[tuple(sorted(idx.tolist()))] += 1
+    assert len(subsets) == 10  # C(5, 2)
+    freq = np.array(list(subsets.values())) / draws
+    assert np.all(np.abs(freq - 0.1) < 0.01)  # 5 sigma is ~0.009
+    big = _distinct_indexes(rng, 300, 40)  # rng.choice beyond 16
+    assert len(set(big.tolist())) == 40 and big.max() < 300
+    assert sorted(_distinct_indexes(rng, 3, 3).tolist()) == [0, 1, 2]

@@ -153,3 +153,17 @@ def test_pose_stats_is_mean_then_second_moment() -> None:
     K.weighted_mean_pose(p, w, want_mean)
     K.second_moment(p, w, want_mean, want_cov)
     assert np.array_equal(mean, want_mean) and np.array_equal(cov, want_cov)
+
+
+@pytest.mark.parametrize("n", [1, 7, 300])
+def test_systematic_gather_is_the_rows_of_systematic_pick(n: int) -> None:
+    rng = np.random.default_rng(n)
+    p = rng.normal(size=(n, 3))
+    w = rng.uniform(size=n) ** 3
+    w /= w.sum()
+    for u in (0.0, 0.37, 0.999):
+        idx = np.empty(n, dtype=np.int64)
+        K.systematic_pick(w, u, idx)
+        out = np.empty_like(p)
+        K.systematic_gather(p, w, u, out)
+        assert np.array_equal(out, p[idx])
