@@ -215,6 +215,7 @@ class MonteCarloLocaliser(Localiser):
         self.last_temper = 1.0
         self._pool, self._pool_next = np.zeros((0, 3)), 0  # injection poses, next unused
         self._uniform = (np.zeros(0), np.zeros(0))  # uniform log-weights and weights
+        self._map_bounds = None if map is None else tuple(float(b) for b in map.bounds)
 
     # -- state ------------------------------------------------------------------------------
     @property
@@ -513,24 +514,31 @@ class MonteCarloLocaliser(Localiser):
             pose, cov, _ = summarise(
                 self._p, self._w, bounds, cfg.cluster_radius, cfg.cluster_heading
             )
-            valid = not self._degenerate and math.isfinite(float(pose.sum() + cov.sum()))
+            valid = (
+                not self._degenerate
+                and all(map(math.isfinite, pose.tolist()))
+                and all(map(math.isfinite, cov.ravel().tolist()))
+            )
             n = self._p.shape[0]
             self._estimate = Estimate(pose, cov, self._ess / n, bool(valid))
         e = self._estimate
         return Estimate(e.pose.copy(), e.cov.copy(), e.ess_fraction, e.valid)
 
     def _bounds(self) -> tuple[float, float, float, float]:
-        if self.map is not None:
-            return tuple(float(b) for b in self.map.bounds)  # type: ignore[return-value]
+        if self._map_bounds is not None:
+            return self._map_bounds
         lo, hi = self._p[:, :2].min(axis=0), self._p[:, :2].max(axis=0)
         return (float(lo[0]), float(lo[1]), float(hi[0]) + 1e-9, float(hi[1]) + 1e-9)
 
 
 def _distinct_indexes(rng: np.random.Generator, n: int, k: int) -> np.ndarray:
     """``k`` distinct indexes uniform over ``range(n)``: a uniformly random k-subset (its order
-    is not random; the injected poses are i.i.d., so that does not matter). Small ``k`` (augmented MCL injects a few particles at a time): Floyd's
-    algorithm on ``k`` uniforms of one ``rng.random`` call (``rng.choice`` costs ~20 us however
-    few are asked for); else ``rng.choice``."""
+    is not random; the injected poses are i.i.d., so that does not matter).
+
+    Small ``k`` (augmented MCL injects a few particles at a time): Floyd's algorithm on ``k``
+    uniforms of one ``rng.random`` call (``rng.choice`` costs ~20 us however few are asked
+    for); else ``rng.choice``.
+    """
     if k > 16:
         return rng.choice(n, size=k, replace=False)
     picked: list[int] = []

@@ -6,6 +6,7 @@ compares it with (``tests/localisation/test_mcl_kernels.py``):
 
 - :func:`scan_loglik` -- the scan model's sum over beams of the likelihood-field table at
   each particle's beam end points (reference: the ``(N, B)`` numpy expression);
+  :func:`scan_loglik_ranges` picks the beams with a return and their end points first;
 - :func:`add_compass_loglik` -- the compass term (von Mises) added to a log-likelihood;
 - :func:`combine_normalise` -- ``logw = prior + beta * ll`` normalised (logsumexp), the
   weights, their ESS and the log of the weighted mean likelihood;
@@ -28,6 +29,7 @@ __all__ = [
     "combine_normalise",
     "pose_stats",
     "scan_loglik",
+    "scan_loglik_ranges",
     "second_moment",
     "systematic_gather",
     "systematic_pick",
@@ -68,6 +70,24 @@ def scan_loglik(p, bx, by, x0, y0, inv_res, nx, ny, table, out):  # pragma: no c
                 gy = ymax
             acc += table[int(gy) * nx + int(gx)]
         out[i] = acc
+
+
+@kernel
+def scan_loglik_ranges(
+    p, r, cos_b, sin_b, max_range, bx, by, x0, y0, inv_res, nx, ny, table, out
+):  # pragma: no cover - compiled
+    """:func:`scan_loglik` of the beams with a return: beam ``j`` is used when ``0 <= r[j] <
+    max_range`` (not NaN); its end point ``(r cos, r sin)`` [m] goes to ``bx``, ``by`` (B,)
+    scratch; returns the number used (0: ``out`` is all zeros)."""
+    nb = 0
+    for j in range(r.shape[0]):
+        rj = r[j]
+        if rj >= 0.0 and rj < max_range:
+            bx[nb] = rj * cos_b[j]
+            by[nb] = rj * sin_b[j]
+            nb += 1
+    scan_loglik(p, bx[:nb], by[:nb], x0, y0, inv_res, nx, ny, table, out)
+    return nb
 
 
 @kernel

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
-from mobrob_gym.localisation.mcl_kernels import scan_loglik
+from mobrob_gym.localisation.mcl_kernels import scan_loglik_ranges
 
 __all__ = ["ScanLikelihood"]
 
@@ -65,6 +65,7 @@ class ScanLikelihood:
         self._table = np.ascontiguousarray(field.log_table, dtype=np.float32)
         self.n_used = 0
         self._out = np.empty(max(1, int(capacity)))
+        self._bx, self._by = np.empty(self._cos.size), np.empty(self._cos.size)  # scratch
 
     def used_beams(self, ranges: np.ndarray) -> np.ndarray:
         """Indexes (into the full scan) of the beams that carry an end point."""
@@ -82,21 +83,13 @@ class ScanLikelihood:
             raise ValueError(f"ranges must have shape ({self.n_beams},), got {r.shape}")
         if self._subsampled:
             r = r[self.beam_subset]
-        ok = (r >= 0.0) & (r < self.max_range)  # False for NaN and inf too
-        b = int(np.count_nonzero(ok))
-        self.n_used = b
         p = np.ascontiguousarray(particles, dtype=np.float64)
         n = p.shape[0]
-        if b == 0:
-            return np.zeros(n)
         if n > self._out.shape[0]:
             self._out = np.empty(max(n, 2 * self._out.shape[0]))
-        if b < r.size:
-            bx, by = r[ok] * self._cos[ok], r[ok] * self._sin[ok]
-        else:
-            bx, by = r * self._cos, r * self._sin
         out = self._out[:n]
-        scan_loglik(
-            p, bx, by, self._x0, self._y0, self._inv_res, self._nx, self._ny, self._table, out
-        )
+        self.n_used = scan_loglik_ranges(
+            p, np.ascontiguousarray(r), self._cos, self._sin, self.max_range, self._bx,
+            self._by, self._x0, self._y0, self._inv_res, self._nx, self._ny, self._table, out,
+        )  # fmt: skip
         return out

@@ -167,3 +167,42 @@ def test_systematic_gather_is_the_rows_of_systematic_pick(n: int) -> None:
         out = np.empty_like(p)
         K.systematic_gather(p, w, u, out)
         assert np.array_equal(out, p[idx])
+
+
+def test_scan_loglik_ranges_uses_only_beams_with_a_return() -> None:
+    rng = np.random.default_rng(12)
+    n, b = 50, 8
+    p = np.column_stack([rng.uniform(0, 4, (n, 2)), rng.uniform(-math.pi, math.pi, n)])
+    angles = np.linspace(-math.pi, math.pi, b, endpoint=False)
+    cos_b, sin_b = np.cos(angles), np.sin(angles)
+    table = rng.normal(size=100 * 100).astype(np.float32)
+    r = np.array([1.0, 4.0, np.nan, 0.5, -1.0, np.inf, 2.5, 3.999])  # max range 4
+    ok = (r >= 0.0) & (r < 4.0)
+    want = np.empty(n)
+    K.scan_loglik(p, r[ok] * cos_b[ok], r[ok] * sin_b[ok], -1.0, -1.0, 20.0, 100, 100, table, want)
+    got = np.empty(n)
+    used = K.scan_loglik_ranges(
+        p, r, cos_b, sin_b, 4.0, np.empty(b), np.empty(b), -1.0, -1.0, 20.0, 100, 100, table, got
+    )
+    assert used == int(ok.sum()) == 4 and np.array_equal(got, want)
+    none = np.full(b, 4.0)
+    assert (
+        K.scan_loglik_ranges(
+            p,
+            none,
+            cos_b,
+            sin_b,
+            4.0,
+            np.empty(b),
+            np.empty(b),
+            -1.0,
+            -1.0,
+            20.0,
+            100,
+            100,
+            table,
+            got,
+        )
+        == 0
+        and not got.any()
+    )
