@@ -39,6 +39,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mobrob_gym.config import check_positive
+from mobrob_gym.jit import kernel
 
 __all__ = ["Field", "ObservationConfig", "ObservationLayout"]
 
@@ -220,10 +221,18 @@ class ObservationLayout:
         return spaces.Box(self.low, self.high, (self.size,), np.float32)
 
     def encode(self, values: np.ndarray) -> np.ndarray:
-        """Scale and clip a flat vector of physical values into the declared bounds (float32)."""
-        out = np.asarray(values, dtype=np.float64) * self.inv_scale
-        np.clip(out, self.low, self.high, out=out)
-        return out.astype(np.float32)
+        """Scale and clip a flat vector of physical values into the declared bounds (float32);
+        one compiled pass (:func:`scale_clip`) for a float64 vector of the layout's size."""
+        v = values
+        if type(v) is not np.ndarray or v.dtype != np.float64 or v.shape != (self.size,):
+            v = np.asarray(values, dtype=np.float64)
+            if v.shape != (self.size,):  # a batch: numpy
+                out = v * self.inv_scale
+                np.clip(out, self.low, self.high, out=out)
+                return out.astype(np.float32)
+        out32 = np.empty(self.size, dtype=np.float32)
+        scale_clip(v, self.inv_scale, self.low, self.high, out32)
+        return out32
 
     def to_dict_obs(self, flat: np.ndarray) -> dict[str, np.ndarray]:
         """The dict-mode observation of a flat, already scaled vector."""
@@ -264,3 +273,28 @@ class ObservationLayout:
             idx = f"{f.start}" if f.size == 1 else f"{f.start}-{f.stop - 1}"
             rows.append(f"| {idx} | {f.name} | {f.unit} | [{f.low:g}, 1] | {f.description} |")
         return "\n".join(rows)
+
+
+@kernel
+def scale_clip(values, inv_scale, low, high, out):  # pragma: no cover - compiled
+    """``out = float32(clip(values * inv_scale, low, high))`` elementwise (NaN stays NaN)."""
+    for i in range(values.shape[0]):
+        v = values[i] * inv_scale[i]
+        lo = np.float64(low[i])
+        hi = np.float64(high[i])
+        if v < lo:
+            v = lo
+        elif v > hi:
+            v = hi
+        out[i] = np.float32(v)
+
+
+@kernel
+def to_body_frame(pts, x, y, c, s, out):  # pragma: no cover - compiled
+    """Points ``pts`` (K, 2) [m] in the frame of a robot at ``(x, y)`` with heading cosine
+    ``c`` and sine ``s``, into the flat ``out[:2K]``: ``(dx c + s dy, dy c - s dx)`` each."""
+    for j in range(pts.shape[0]):
+        dx = pts[j, 0] - x
+        dy = pts[j, 1] - y
+        out[2 * j] = dx * c + s * dy
+        out[2 * j + 1] = dy * c - s * dx

@@ -13,7 +13,7 @@ from gymnasium import spaces
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.envs.env_config import EnvConfig, expand_shortcuts, make_env_config
 from mobrob_gym.envs.episode import EpisodeSetup, build_episode
-from mobrob_gym.envs.observation import ObservationLayout
+from mobrob_gym.envs.observation import ObservationLayout, to_body_frame
 from mobrob_gym.envs.reward import compute_reward
 from mobrob_gym.envs.tracking import PathTracker
 from mobrob_gym.world import VehicleSpec, make_vehicle
@@ -326,13 +326,7 @@ class PathFollowEnv(gym.Env):
             s_ahead %= path.length
         pts = path.point_at(s_ahead)
         vals = self._obs_buf
-        dx = pts[:, 0] - x
-        dy = pts[:, 1] - y
-        ahead = vals[: 2 * k].reshape(k, 2)
-        np.multiply(dx, cos_t, out=ahead[:, 0])
-        ahead[:, 0] += sin_t * dy
-        np.multiply(dy, cos_t, out=ahead[:, 1])
-        ahead[:, 1] -= sin_t * dx
+        to_body_frame(pts, x, y, cos_t, sin_t, vals)  # path_ahead: the first 2 k values
         vi = path.next_vertex_index(track.s)
         verts = path.vertices
         vx, vy = float(verts[vi, 0]) - x, float(verts[vi, 1]) - y
