@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from mobrob_gym.config import check_in_range, check_nonneg, check_positive
+from mobrob_gym.jit import kernel
 from mobrob_gym.sensors.raycast import NumpyRayCaster, cast_rays
 from mobrob_gym.sensors.raycast_compiled import CompiledRayCaster
 from mobrob_gym.sensors.raycast_pymunk import PymunkRayCaster
@@ -111,13 +112,8 @@ class RangeScanner:
         cfg = self.config
         r = self._cast(float(pose[0]), float(pose[1]), float(pose[2]))
         top = self.max_range
-        if cfg.range_std > 0.0:
-            noise = rng.standard_normal(r.size)
-            noise *= cfg.range_std
-            noise[r >= top] = 0.0  # no return: no noise
-            r += noise
-            np.minimum(r, top, out=r)  # ufuncs: np.clip costs more on small arrays
-            np.maximum(r, 0.0, out=r)
+        if cfg.range_std > 0.0:  # Gaussian noise on the beams with a return, clipped
+            add_range_noise(r, rng.standard_normal(r.size), cfg.range_std, top)
         if cfg.dropout_prob > 0.0:
             r[rng.random(r.size) < cfg.dropout_prob] = top
         return r
@@ -125,3 +121,18 @@ class RangeScanner:
     def scan_exact(self, poses: np.ndarray) -> np.ndarray:
         """Noise-free ranges ``(N, B)`` [m] for poses ``(N, 3)`` (batched numpy casting)."""
         return cast_rays(poses, self.beam_angles, self.walls, self.max_range)
+
+
+@kernel
+def add_range_noise(r, z, std, top):  # pragma: no cover - compiled
+    """``r[i] += std z[i]`` where ``r[i] < top`` (a beam without a return gets no noise),
+    then ``r`` clipped into ``[0, top]`` [m] (NaN stays NaN)."""
+    for i in range(r.shape[0]):
+        v = r[i]
+        if not v >= top:
+            v = v + z[i] * std
+        if v > top:
+            v = top
+        if v < 0.0:
+            v = 0.0
+        r[i] = v

@@ -132,3 +132,18 @@ def test_beam_angles_and_config_validation():
         RangeScannerConfig(backend="box2d")
     with pytest.raises(ValueError, match=r"walls\[1\] is not finite"):
         RangeScanner(RangeScannerConfig(), np.array([[0, 0, 1, 0], [0, 0, np.nan, 1.0]]))
+
+
+def test_add_range_noise_is_the_masked_clipped_numpy_expression() -> None:
+    from mobrob_gym.sensors.scanner import add_range_noise
+
+    rng = np.random.default_rng(3)
+    r = np.concatenate([rng.uniform(0.0, 4.0, 200), [4.0, 5.0, 0.0, np.nan, 3.99999]])
+    z = rng.standard_normal(r.size)
+    noise = z * 0.05
+    noise[r >= 4.0] = 0.0
+    want = np.maximum(np.minimum(r + noise, 4.0), 0.0)
+    got = r.copy()
+    add_range_noise(got, z, 0.05, 4.0)
+    assert np.array_equal(got, want, equal_nan=True)
+    assert got[200] == 4.0 and got[201] == 4.0  # max range (and beyond) stays max range
