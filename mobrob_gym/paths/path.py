@@ -33,7 +33,10 @@ import numpy as np
 
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import check_nonneg, check_positive
-from mobrob_gym.paths.path_kernels import points_on_lines_and_arcs
+from mobrob_gym.paths.path_kernels import (
+    points_on_lines_and_arcs,
+    project_one_on_lines_and_arcs,
+)
 from mobrob_gym.paths.projection import project_arcs, project_lines
 from mobrob_gym.paths.segments import ArcSegment, LineSegment
 from mobrob_gym.paths.spline import SplineSegment
@@ -165,6 +168,19 @@ class Path:
         self._tsl, self._tel = ts, te
         self._ts, self._te = np.array(ts), np.array(te)
         self._ls_heading = [s.start_heading for s in segs]
+        self._proj = None  # the tables of project_one_on_lines_and_arcs (no splines only)
+        if not self._spl:
+            geo = np.zeros((n, 5))
+            for i, seg in enumerate(segs):
+                if seg.kind == "line":
+                    geo[i, :4] = (seg.start[0], seg.start[1], seg.tx, seg.ty)
+                else:
+                    geo[i] = (seg.cx, seg.cy, seg.radius, seg._sig, seg.start_angle)
+            self._proj = (
+                self.closed, self.length, self.segment_starts.copy(), self._lens.copy(),
+                self._is_line.copy(), geo, self._ts.copy(), self._te.copy(),
+                np.array(self._ls_heading), float(segs[-1].end_heading),
+            )  # fmt: skip
 
     def _build_vertices(self) -> None:
         verts, vs = [], []
@@ -394,7 +410,21 @@ class Path:
         return s, off, head
 
     def _project_one(self, x: float, y: float, h: float, w: float) -> tuple[float, float, float]:
-        """One point near ``s = h``: plain-float hot path."""
+        """One point near ``s = h``: plain-float hot path (compiled for lines and arcs:
+        :func:`~mobrob_gym.paths.path_kernels.project_one_on_lines_and_arcs`, the same
+        arithmetic as the Python below)."""
+        if self._proj is not None:
+            s, off, head = project_one_on_lines_and_arcs(x, y, h, w, *self._proj)
+            if s < 0.0:
+                raise ValueError(f"project: point ({x}, {y}) or s_hint {h} is not finite")
+            return s, off, head
+        return self._project_one_python(x, y, h, w)
+
+    def _project_one_python(
+        self, x: float, y: float, h: float, w: float
+    ) -> tuple[float, float, float]:
+        """:meth:`_project_one` over the segment objects (splines; the compiled one's
+        reference)."""
         length = self.length
         if self.closed:
             if w + w >= length:

@@ -4,7 +4,12 @@
 segments (every random track, most named ones) runs :func:`points_on_lines_and_arcs`: the
 same arithmetic as the numpy expression in ``Path._local`` / ``Path._points`` (its reference
 in ``tests/paths/test_path.py``), one pass instead of a dozen small numpy calls (13 -> ~2 us
-for the observation's 8 points ahead).
+for the observation's 8 points ahead). The hinted projection of one point
+(``Path.project(point, s_hint)``, twice per env step) runs
+:func:`project_one_on_lines_and_arcs`: the arithmetic of ``Path._project_one`` and the
+segments' ``project_scalar`` / ``frame_scalar`` (tested against them: the same ``s`` and
+heading; the offset to the last bits, as numba's ``math.hypot`` is the C library's and
+CPython's its own).
 """
 
 from __future__ import annotations
@@ -15,7 +20,9 @@ import numpy as np
 
 from mobrob_gym.jit import kernel
 
-__all__ = ["points_on_lines_and_arcs"]
+__all__ = ["points_on_lines_and_arcs", "project_one_on_lines_and_arcs"]
+
+_TAU = 2.0 * math.pi
 
 
 @kernel
@@ -50,3 +57,142 @@ def points_on_lines_and_arcs(
         ang = th0[j] + half
         out[i, 0] = x0[j] + chord * math.cos(ang)
         out[i, 1] = y0[j] + chord * math.sin(ang)
+
+
+@kernel
+def project_one_on_lines_and_arcs(
+    x, y, h, w, closed, length, s0, lens, is_line, geo, ts, te, head0, end_heading
+):  # pragma: no cover - compiled
+    """``(s, offset, heading)`` of the nearest point to ``(x, y)`` [m] with ``|s - h| <= w``
+    [m] along the path (``Path._project_one``); ``s`` is -1 when nothing is in reach (a
+    non-finite point or hint).
+
+    Per segment ``j``: start arc length ``s0[j]`` (``s0`` has ``n + 1`` entries), length
+    ``lens[j]``, ``is_line[j]``, ``geo[j]`` = ``[x0, y0, tx, ty, 0]`` for a line or ``[cx,
+    cy, radius, sign of sweep, start angle]`` for an arc; the side-test tangents at its start
+    and end ``ts[j]``, ``te[j]``; its start heading ``head0[j]``; ``end_heading`` of the
+    last segment.
+    """
+    n = lens.shape[0]
+    # the search intervals, as Path._project_one
+    a0 = 0.0
+    b0 = length
+    a1 = 0.0
+    b1 = -1.0  # empty unless a closed path's window wraps
+    if closed:
+        if not w + w >= length:
+            h = h % length
+            lo = h - w
+            hi = h + w
+            if lo < 0.0:
+                a0, b0, a1, b1 = 0.0, hi, lo + length, length
+            elif hi > length:
+                a0, b0, a1, b1 = lo, length, 0.0, hi - length
+            else:
+                a0, b0 = lo, hi
+    else:
+        h = 0.0 if h < 0.0 else (length if h > length else h)
+        a0 = h - w if h > w else 0.0
+        b0 = h + w if h + w < length else length
+    best = math.inf
+    bi = -1
+    bu = 0.0
+    for k in range(2):
+        a = a0 if k == 0 else a1
+        b = b0 if k == 0 else b1
+        if k == 1 and b < 0.0:
+            break
+        i = np.searchsorted(s0, a, side="right") - 1
+        i = 0 if i < 0 else (n - 1 if i >= n else i)
+        while i < n:
+            sa = s0[i]
+            if sa > b:
+                break
+            lo = a - sa
+            hi = b - sa
+            seg_len = lens[i]
+            lo = lo if lo > 0.0 else 0.0
+            hi = hi if hi < seg_len else seg_len
+            if lo <= hi:
+                if is_line[i]:  # LineSegment.project_scalar
+                    tx = geo[i, 2]
+                    ty = geo[i, 3]
+                    dx = x - geo[i, 0]
+                    dy = y - geo[i, 1]
+                    u = dx * tx + dy * ty
+                    if u < lo:
+                        u = lo
+                    elif u > hi:
+                        u = hi
+                    ex = dx - u * tx
+                    ey = dy - u * ty
+                    d2 = ex * ex + ey * ey
+                else:  # ArcSegment.project_scalar
+                    r = geo[i, 2]
+                    sig = geo[i, 3]
+                    ang0 = geo[i, 4]
+                    dx = x - geo[i, 0]
+                    dy = y - geo[i, 1]
+                    u = r * ((sig * (math.atan2(dy, dx) - ang0)) % _TAU)
+                    if lo <= u <= hi:
+                        dd = math.hypot(dx, dy) - r
+                        d2 = dd * dd
+                    else:
+                        ang = ang0 + sig * lo / r
+                        ex = dx - r * math.cos(ang)
+                        ey = dy - r * math.sin(ang)
+                        d_lo = ex * ex + ey * ey
+                        ang = ang0 + sig * hi / r
+                        ex = dx - r * math.cos(ang)
+                        ey = dy - r * math.sin(ang)
+                        d_hi = ex * ex + ey * ey
+                        if d_lo <= d_hi:
+                            u = lo
+                            d2 = d_lo
+                        else:
+                            u = hi
+                            d2 = d_hi
+                if d2 < best:
+                    best = d2
+                    bi = i
+                    bu = u
+            i += 1
+    if bi < 0:
+        return -1.0, 0.0, 0.0
+    if is_line[bi]:  # frame_scalar
+        tx = geo[bi, 2]
+        ty = geo[bi, 3]
+        qx = geo[bi, 0] + bu * tx
+        qy = geo[bi, 1] + bu * ty
+    else:
+        r = geo[bi, 2]
+        sig = geo[bi, 3]
+        ang = geo[bi, 4] + sig * bu / r
+        c = math.cos(ang)
+        sn = math.sin(ang)
+        qx = geo[bi, 0] + r * c
+        qy = geo[bi, 1] + r * sn
+        tx = -sig * sn
+        ty = sig * c
+    s = s0[bi] + bu
+    if bu >= lens[bi]:
+        tx = te[bi, 0]
+        ty = te[bi, 1]
+        if bi + 1 < n:
+            s = s0[bi + 1]
+            heading = head0[bi + 1]
+        elif closed:
+            s = 0.0
+            heading = head0[0]
+        else:
+            heading = end_heading
+    elif bu <= 0.0:
+        heading = head0[bi]
+        tx = ts[bi, 0]
+        ty = ts[bi, 1]
+    else:
+        heading = math.atan2(ty, tx)
+    if heading >= math.pi:
+        heading -= _TAU
+    d = math.sqrt(best)
+    return s, (d if tx * (y - qy) - ty * (x - qx) >= 0.0 else -d), heading

@@ -253,3 +253,34 @@ def test_next_vertex_index_of_one_arc_length_is_the_array_answer():
         want = p.next_vertex_index(s)
         assert [p.next_vertex_index(float(v)) for v in s] == want.tolist(), name
         assert isinstance(p.next_vertex_index(1.0), int)
+
+
+def test_compiled_hinted_projection_is_the_python_one_bit_for_bit():
+    """``project(point, s_hint)`` of line/arc paths runs a kernel; it must give what the
+    Python over the segment objects gives (open and closed paths, wrapping windows, points on
+    and off the path, hints anywhere, an over-long window): ``s`` and the heading exactly,
+    the offset to the last bits (an arc's distance goes through ``math.hypot``, which is
+    CPython's own algorithm in Python and the C library's in numba)."""
+    from mobrob_gym.paths import TRACK_NAMES, make_track, random_track
+
+    rng = np.random.default_rng(21)
+    paths = [random_track(np.random.default_rng(k), length=12.0) for k in range(4)]
+    paths += [p for p in (make_track(n) for n in TRACK_NAMES) if p._proj is not None]
+    assert any(p.closed for p in paths) and any(not p.closed for p in paths)
+    for path in paths:
+        lo, hi = path.vertices.min(axis=0) - 1.0, path.vertices.max(axis=0) + 1.0
+        for _ in range(300):
+            x, y = rng.uniform(lo, hi)
+            h = float(rng.uniform(-0.2, 1.2) * path.length)
+            w = float(rng.choice([0.5, 2.0, path.length]))
+            want = path._project_one_python(float(x), float(y), h, w)
+            got = path._project_one(float(x), float(y), h, w)
+            assert got[0] == want[0] and got[2] == want[2], (path.name, x, y, h, w)
+            assert abs(got[1] - want[1]) <= 1e-14 * max(1.0, abs(want[1]))
+        s = float(rng.uniform(0, path.length))
+        on = path.point_at(s)
+        got = path._project_one(float(on[0]), float(on[1]), s, 1.0)
+        want = path._project_one_python(float(on[0]), float(on[1]), s, 1.0)
+        assert got[0] == pytest.approx(want[0], abs=1e-12) and abs(got[1]) < 1e-9
+    with pytest.raises(ValueError, match="not finite"):
+        paths[0].project(np.array([np.nan, 0.0]), s_hint=1.0)
