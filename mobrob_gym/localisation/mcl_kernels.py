@@ -211,23 +211,12 @@ def systematic_pick(w, u, out):  # pragma: no cover - compiled
 @kernel
 def systematic_gather(p, w, u, out):  # pragma: no cover - compiled
     """``out[j] = p[i_j]`` (rows) for the indexes ``i_j`` of :func:`systematic_pick` (``w``,
-    ``u``): the resampled particle set in one pass, without an index array."""
-    n = w.shape[0]
-    if n == 0:
-        return
-    total = 0.0
-    for i in range(n):
-        total += w[i]
-    inv = 1.0 / total
-    i = 0
-    cum = w[0] * inv
+    ``u``): the resampled particle set in one call."""
+    idx = np.empty(out.shape[0], dtype=np.int64)
+    systematic_pick(w, u, idx)
     for j in range(out.shape[0]):
-        pos = (u + j) / n
-        while cum <= pos and i < n - 1:
-            i += 1
-            cum += w[i] * inv
         for c in range(p.shape[1]):
-            out[j, c] = p[i, c]
+            out[j, c] = p[idx[j], c]
 
 
 @kernel
