@@ -19,6 +19,7 @@ picklable, as :func:`agents.vec.make_env` partials are).
 
 from __future__ import annotations
 
+import collections
 import itertools
 import multiprocessing as mp
 from collections.abc import Callable, Sequence
@@ -146,11 +147,12 @@ def _serve(venv: _ShardVecEnv, cmd: str, data: Any) -> Any:
 
 class _MainShard:
     """A shard in the main process, behind the same ``send``/``recv`` as a worker's pipe: a
-    command runs when sent (the main process sends to it last, after the workers)."""
+    command runs when sent (the main process sends to it last, after the workers); replies
+    queue up in order, as on a pipe."""
 
     def __init__(self, fns: Sequence[Callable[[], gym.Env]]) -> None:
         self.venv = _ShardVecEnv(fns, copy_infos=True)
-        self._out: Any = None
+        self._out: collections.deque[Any] = collections.deque()
 
     def send(self, msg: tuple[str, Any]) -> None:
         cmd, data = msg
@@ -158,13 +160,12 @@ class _MainShard:
             self.venv.close()
             return
         try:
-            self._out = _serve(self.venv, cmd, data)
+            self._out.append(_serve(self.venv, cmd, data))
         except Exception as err:  # (raised by recv, as a worker's would be)
-            self._out = err
+            self._out.append(err)
 
     def recv(self) -> Any:
-        out, self._out = self._out, None
-        return out
+        return self._out.popleft()
 
     def close(self) -> None:
         pass
@@ -209,7 +210,7 @@ class ShardedVecEnv(VecEnv):
             self.remotes.append(remote)
             self.processes.append(proc)
         self.remotes[0].send(("spaces", None))
-        observation_space, action_space = self._recv(self.remotes[0])
+        observation_space, action_space = self._gather(self.remotes[:1])[0]
         super().__init__(n_envs, observation_space, action_space)
 
     @property
@@ -217,21 +218,41 @@ class ShardedVecEnv(VecEnv):
         return len(self.bounds)
 
     @staticmethod
-    def _recv(remote: Any) -> Any:
-        out = remote.recv()
-        if isinstance(out, Exception):
-            raise out
+    def _post(remote: Any, msg: tuple[str, Any]) -> None:
+        try:
+            remote.send(msg)
+        except (BrokenPipeError, OSError) as err:
+            raise RuntimeError(f"a ShardedVecEnv worker died ({err!r})") from err
+
+    @staticmethod
+    def _gather(remotes: Sequence[Any]) -> list[Any]:
+        """One reply from each of ``remotes``, all read before the first error (a shard's
+        exception, or a dead worker's EOFError) is raised, so no reply is left behind."""
+        out: list[Any] = []
+        first: BaseException | None = None
+        for remote in remotes:
+            try:
+                reply = remote.recv()
+            except (EOFError, OSError) as err:
+                reply = RuntimeError(f"a ShardedVecEnv worker died ({err!r})")
+            if isinstance(reply, BaseException) and first is None:
+                first = reply
+            out.append(reply)
+        if first is not None:
+            raise first
         return out
 
     # -- stepping ---------------------------------------------------------------------------
     def step_async(self, actions: np.ndarray) -> None:
+        self.waiting = True  # before sending: close() then drains what was sent
         for remote, (lo, hi) in zip(self.remotes, self.bounds, strict=True):
-            remote.send(("step", actions[lo:hi]))
-        self.waiting = True
+            self._post(remote, ("step", actions[lo:hi]))
 
     def step_wait(self) -> VecEnvStepReturn:
-        results = [self._recv(r) for r in self.remotes]
-        self.waiting = False
+        try:
+            results = self._gather(self.remotes)
+        finally:
+            self.waiting = False
         obs, rews, dones, infos, reset_infos = zip(*results, strict=True)
         self.reset_infos = [i for part in reset_infos for i in part]
         flat_infos = [i for part in infos for i in part]
@@ -244,8 +265,8 @@ class ShardedVecEnv(VecEnv):
 
     def reset(self) -> VecEnvObs:
         for remote, (lo, hi) in zip(self.remotes, self.bounds, strict=True):
-            remote.send(("reset", (self._seeds[lo:hi], self._options[lo:hi])))
-        results = [self._recv(r) for r in self.remotes]
+            self._post(remote, ("reset", (self._seeds[lo:hi], self._options[lo:hi])))
+        results = self._gather(self.remotes)
         obs, reset_infos = zip(*results, strict=True)
         self.reset_infos = [i for part in reset_infos for i in part]
         self._reset_seeds()
@@ -253,18 +274,30 @@ class ShardedVecEnv(VecEnv):
         return _concat(obs, self.observation_space)
 
     def close(self) -> None:
+        """Stop the workers (joined, terminated after 10 s) and close the main shard's envs;
+        a worker that already died is fine."""
         if self.closed:
             return
+        self.closed = True
         if self.waiting:
+            self.waiting = False
             for remote in self.remotes:
-                remote.recv()
+                try:
+                    remote.recv()
+                except (EOFError, OSError, IndexError):
+                    pass
         for remote in self.remotes:
-            remote.send(("close", None))
+            try:
+                remote.send(("close", None))
+            except (BrokenPipeError, OSError):
+                pass
         for proc in self.processes:
-            proc.join()
+            proc.join(timeout=10.0)
+            if proc.is_alive():
+                proc.terminate()
+                proc.join()
         for remote in self.remotes:
             remote.close()
-        self.closed = True
 
     # -- attributes and methods, routed to the shards holding the envs ------------------------
     def _routes(self, indices: VecEnvIndices) -> list[tuple[Any, list[int]]]:
@@ -283,23 +316,22 @@ class ShardedVecEnv(VecEnv):
     def _ask(self, cmd: str, make: Callable[[list[int]], Any], indices: VecEnvIndices) -> list[Any]:
         routes = self._routes(indices)
         for remote, local in routes:
-            remote.send((cmd, make(local)))
-        return [x for remote, _ in routes for x in self._recv(remote)]
+            self._post(remote, (cmd, make(local)))
+        return [x for part in self._gather([r for r, _ in routes]) for x in part]
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         return self._ask("get_attr", lambda idx: (attr_name, idx), indices)
 
     def has_attr(self, attr_name: str) -> bool:
         for remote in self.remotes:
-            remote.send(("has_attr", attr_name))
-        return all([self._recv(r) for r in self.remotes])
+            self._post(remote, ("has_attr", attr_name))
+        return all(self._gather(self.remotes))
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         routes = self._routes(indices)
         for remote, local in routes:
-            remote.send(("set_attr", (attr_name, value, local)))
-        for remote, _ in routes:
-            self._recv(remote)
+            self._post(remote, ("set_attr", (attr_name, value, local)))
+        self._gather([r for r, _ in routes])
 
     def env_method(
         self,
@@ -319,5 +351,5 @@ class ShardedVecEnv(VecEnv):
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         for remote in self.remotes:
-            remote.send(("get_images", None))
-        return [img for r in self.remotes for img in self._recv(r)]
+            self._post(remote, ("get_images", None))
+        return [img for part in self._gather(self.remotes) for img in part]

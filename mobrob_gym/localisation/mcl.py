@@ -294,7 +294,10 @@ class MonteCarloLocaliser(Localiser):
         drawn when needed; one draw of free-space points costs about as much for 64 as for
         one); refilled when it runs short, emptied at :meth:`reset`."""
         if self._pool.shape[0] - self._pool_next < n:
-            self._pool = self._uniform_free(max(n, _INJECTION_POOL))
+            try:
+                self._pool = self._uniform_free(max(n, _INJECTION_POOL))
+            except ValueError:  # too little free space for a pool's draw budget: just n
+                self._pool = self._uniform_free(n)
             self._pool_next = 0
         i = self._pool_next
         self._pool_next = i + n

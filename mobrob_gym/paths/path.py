@@ -377,7 +377,7 @@ class Path:
         splines to within a few micrometres.
         """
         w = self.search_window if window is None else window
-        if s_hint is not None and isinstance(s_hint, _REAL):
+        if s_hint is not None and isinstance(s_hint, _REAL) and math.isfinite(s_hint):
             if type(point) is np.ndarray:
                 if point.shape == (2,):
                     x, y = point.tolist()

@@ -65,7 +65,7 @@ def project_one_on_lines_and_arcs(
 ):  # pragma: no cover - compiled
     """``(s, offset, heading)`` of the nearest point to ``(x, y)`` [m] with ``|s - h| <= w``
     [m] along the path (``Path._project_one``); ``s`` is -1 when nothing is in reach (a
-    non-finite point or hint).
+    non-finite point; ``Path.project`` checks the hint before).
 
     Per segment ``j``: start arc length ``s0[j]`` (``s0`` has ``n + 1`` entries), length
     ``lens[j]``, ``is_line[j]``, ``geo[j]`` = ``[x0, y0, tx, ty, 0]`` for a line or ``[cx,

@@ -147,6 +147,8 @@ def random_track(
     lines = _range("line_length", line_length, "m")
     factors = _range("radius_factor", radius_factor, "-", low=1.0)
     turns = np.radians(_range("turn_deg", turn_deg, "deg"))
+    if not 0.0 < turns[0] <= turns[1] <= 2.0 * math.pi:  # the arcs are built unchecked
+        raise ValueError(f"turn_deg must satisfy 0 < min <= max <= 360 [deg], got {turn_deg!r}")
     gap = 0.5 * math.pi * clear  # arc length within which nearness is just local shape
     if max_tries is None:
         max_tries = max(5000, math.ceil(200 * length / max(lines[0], r_min * turns[0])))
@@ -278,6 +280,8 @@ def random_polyline_track(
     if legs[0] <= 0.0:
         raise ValueError(f"segment_length must be > 0 [m], got {segment_length!r}")
     turns = np.radians(_range("turn_deg", turn_deg, "deg"))
+    if not 0.0 < turns[0] <= turns[1] <= 2.0 * math.pi:  # the arcs are built unchecked
+        raise ValueError(f"turn_deg must satisfy 0 < min <= max <= 360 [deg], got {turn_deg!r}")
     if max_tries is None:
         max_tries = max(5000, math.ceil(200 * length / legs[0]))
     pts = [np.array([x, y])]

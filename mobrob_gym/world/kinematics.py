@@ -107,7 +107,10 @@ def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no 
     ``u + (rel |u| + absolute) * z[i]`` (k,), ``z`` (N, k) standard normal draws, through
     ``model``: ``MOTION_DIFFERENTIAL`` (``c0`` = wheel base), ``MOTION_TRICYCLE`` (``c0`` =
     axle distance, ``c1`` = -1 rear-steered else 1) or ``MOTION_ACKERMANN`` (``c0`` =
-    wheelbase). The arithmetic of ``propagate`` of the odometry models, step for step."""
+    wheelbase). The expressions of the odometry models' ``propagate``, in the same order: the
+    same results bit for bit for the differential drive and the tricycles; for Ackermann to
+    the last bit (``math.tan`` here, ``np.tan`` there, which differ in the last bit for about
+    0.5 % of angles)."""
     k = u.shape[0]
     std = np.empty(k)
     for j in range(k):

@@ -128,3 +128,33 @@ def test_ppo_trains_bit_for_bit_as_with_dummy_vec_env(tmp_path):
         params.append(PPO.load(tmp_path / name / "model.zip", device="cpu").policy.state_dict())
     assert params[0].keys() == params[1].keys()
     assert all(torch.equal(params[0][k], params[1][k]) for k in params[0])
+
+
+@pytest.mark.parametrize("bad_env", [0, 2])  # in the worker's shard, in the main process's
+def test_an_env_error_is_raised_and_leaves_the_vec_env_usable(bad_env):
+    venv = ShardedVecEnv(_fns(3), 2)  # shards [0, 2) in a worker, [2, 3) here
+    try:
+        venv.reset()
+        actions = np.zeros((3, 2), dtype=np.float32)
+        actions[bad_env] = np.nan
+        with pytest.raises(ValueError, match="finite"):
+            venv.step(actions)
+        assert not venv.waiting
+        obs, *_ = venv.step(np.zeros((3, 2), dtype=np.float32))  # no stale replies left
+        assert obs.shape == (3, venv.observation_space.shape[0])
+        # non-adjacent indexes of one shard: every reply in its place
+        venv.set_attr("tag", "main", indices=[2])
+        venv.set_attr("tag", "worker", indices=[0, 1])
+        assert venv.get_attr("tag", indices=[2, 0, 2, 1]) == ["main", "worker", "main", "worker"]
+    finally:
+        venv.close()
+
+
+def test_close_copes_with_a_dead_worker():
+    venv = ShardedVecEnv(_fns(2), 2)
+    venv.processes[0].kill()
+    venv.processes[0].join()
+    with pytest.raises(RuntimeError, match="worker died"):
+        venv.reset()
+    venv.close()  # returns, closing the main shard's env too
+    assert venv.closed

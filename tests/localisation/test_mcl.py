@@ -287,3 +287,23 @@ def test_distinct_indexes_are_a_uniform_random_subset() -> None:
     big = _distinct_indexes(rng, 300, 40)  # rng.choice beyond 16
     assert len(set(big.tolist())) == 40 and big.max() < 300
     assert sorted(_distinct_indexes(rng, 3, 3).tolist()) == [0, 1, 2]
+
+
+def test_injection_falls_back_to_single_draws_when_a_pool_does_not_fit(
+    room, scanner, diff_model
+) -> None:
+    """A map with too little free space for a 64-point draw budget still injects."""
+    loc = make_localiser(
+        "mcl", diff_model, room, scanner, LocaliserConfig(), np.random.default_rng(0)
+    )
+    loc.reset((5.0, 4.0, 0.0), (0.02, 0.02, 0.01))
+    real = loc._uniform_free
+
+    def scarce(n):
+        if n > 2:
+            raise ValueError("only 2 of 20256 samples free")
+        return real(n)
+
+    loc._uniform_free = scarce
+    poses = loc._injected_poses(2)
+    assert poses.shape == (2, 3) and room.is_free(poses[:, :2]).all()

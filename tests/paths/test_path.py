@@ -284,3 +284,12 @@ def test_compiled_hinted_projection_is_the_python_one_bit_for_bit():
         assert got[0] == pytest.approx(want[0], abs=1e-12) and abs(got[1]) < 1e-9
     with pytest.raises(ValueError, match="not finite"):
         paths[0].project(np.array([np.nan, 0.0]), s_hint=1.0)
+
+
+def test_a_non_finite_hint_is_an_error_on_the_fast_path_too():
+    from mobrob_gym.paths import make_track
+
+    path = make_track("rounded_square")
+    for hint in (float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="s_hint must be finite"):
+            path.project(np.array([1.0, 0.1]), s_hint=hint)

@@ -106,3 +106,11 @@ def test_self_clearance_kernel_matches_the_numpy_expression():
         want = d.min() if d.size else np.inf
         assert _nearest_far_sample(pts, s_new, old, s_old, gap) == want
     assert _nearest_far_sample(pts, s_new, old[:0], s_old[:0], gap) == np.inf
+
+
+def test_turn_range_is_checked_before_the_unchecked_arcs():
+    from mobrob_gym.paths import random_track
+
+    for bad in ((0.0, 0.0), (200.0, 400.0), (90.0, 30.0)):
+        with pytest.raises(ValueError, match="turn_deg"):
+            random_track(np.random.default_rng(0), turn_deg=bad)
