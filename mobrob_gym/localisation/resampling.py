@@ -22,8 +22,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from mobrob_gym.localisation.mcl_kernels import systematic_pick
-
 __all__ = [
     "RESAMPLERS",
     "effective_sample_size",
@@ -33,7 +31,6 @@ __all__ = [
     "residual_resample",
     "stratified_resample",
     "systematic_resample",
-    "systematic_resample_trusted",
 ]
 
 Resampler = Callable[..., np.ndarray]
@@ -89,16 +86,6 @@ def systematic_resample(
     n = _count(w, n)
     positions = (rng.random() + np.arange(n)) / n
     return _pick(w, positions)
-
-
-def systematic_resample_trusted(weights: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """:func:`systematic_resample` without the input checks, for weights known to be finite,
-    non-negative, with a positive sum (a particle filter's own normalised weights), in one
-    compiled pass (:func:`~mobrob_gym.localisation.mcl_kernels.systematic_pick`): the same
-    draw, the same indexes but where round-off puts a position on a bin edge."""
-    idx = np.empty(weights.size, dtype=np.int64)
-    systematic_pick(np.ascontiguousarray(weights, dtype=np.float64), rng.random(), idx)
-    return idx
 
 
 def stratified_resample(

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from mobrob_gym.localisation.free_space import FreeSpaceSampler, supports_fast_sampling
-from mobrob_gym.localisation.resampling import systematic_resample, systematic_resample_trusted
+from mobrob_gym.localisation.mcl_kernels import systematic_gather
+from mobrob_gym.localisation.resampling import systematic_resample
 from mobrob_gym.paths import make_track
 from mobrob_gym.world.maps import Map, make_map
 
@@ -64,10 +65,15 @@ def test_duck_typed_maps_are_not_taken_over() -> None:
     assert not supports_fast_sampling(object())
 
 
-def test_trusted_systematic_resampler_is_the_checked_one() -> None:
+def test_the_filters_compiled_resampling_is_the_checked_systematic_one() -> None:
+    """MCL resamples with systematic_gather on one rng.random() draw: the particles that
+    systematic_resample's indexes pick, from the same draw."""
     rng = np.random.default_rng(3)
     for n in (1, 5, 300):
         w = rng.random(n) ** 4
         w /= w.sum()
+        p = rng.normal(size=(n, 3))
         a, b = np.random.default_rng(n), np.random.default_rng(n)
-        assert np.array_equal(systematic_resample(w, a), systematic_resample_trusted(w, b))
+        got = np.empty_like(p)
+        systematic_gather(p, w, b.random(), got)
+        assert np.array_equal(got, p[systematic_resample(w, a)])
