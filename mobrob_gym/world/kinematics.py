@@ -102,15 +102,41 @@ MOTION_DIFFERENTIAL, MOTION_TRICYCLE, MOTION_ACKERMANN = 0, 1, 2  # propagate_no
 
 
 @kernel
+def _increment_motion(model, a, b, c, c0, c1):  # pragma: no cover - compiled
+    """``(d_forward, d_theta)`` of one increment vector ``(a, b[, c])`` through ``model``:
+    ``MOTION_DIFFERENTIAL`` (``c0`` = wheel base), ``MOTION_TRICYCLE`` (``c0`` = axle
+    distance, ``c1`` = -1 rear-steered else 1) or ``MOTION_ACKERMANN`` (``c0`` = wheelbase).
+    The expressions of the odometry models' ``_step``, in the same order: the same results bit
+    for bit for the differential drive and the tricycles; for Ackermann to the last bit
+    (``math.tan`` here, ``np.tan`` there, which differ in the last bit for about 0.5 % of
+    angles)."""
+    if model == MOTION_DIFFERENTIAL:
+        return 0.5 * (a + b), (a - b) / c0
+    if model == MOTION_TRICYCLE:
+        return a * math.cos(b), c1 * a * math.sin(b) / c0
+    d_forward = 0.5 * (a + b)
+    return d_forward, d_forward * math.tan(c) / c0
+
+
+@kernel
+def move_poses(p, inc, model, c0, c1, out):  # pragma: no cover - compiled
+    """``out[i]`` = ``p[i]`` (N, 3) moved by the increments ``inc[i]`` (N, k) through
+    ``model`` (:func:`_increment_motion`): ``propagate`` of the stock odometry models."""
+    k = inc.shape[1]
+    for i in range(p.shape[0]):
+        c = inc[i, 2] if k > 2 else 0.0
+        d_forward, d_theta = _increment_motion(model, inc[i, 0], inc[i, 1], c, c0, c1)
+        th = p[i, 2] + d_theta
+        out[i, 0] = p[i, 0] + d_forward * math.cos(th)
+        out[i, 1] = p[i, 1] + d_forward * math.sin(th)
+        out[i, 2] = (th + _PI) % _TWO_PI - _PI
+
+
+@kernel
 def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no cover - compiled
     """MCL's motion update in one pass: ``out[i]`` = ``p[i]`` (N, 3) moved by the increments
     ``u + (rel |u| + absolute) * z[i]`` (k,), ``z`` (N, k) standard normal draws, through
-    ``model``: ``MOTION_DIFFERENTIAL`` (``c0`` = wheel base), ``MOTION_TRICYCLE`` (``c0`` =
-    axle distance, ``c1`` = -1 rear-steered else 1) or ``MOTION_ACKERMANN`` (``c0`` =
-    wheelbase). The expressions of the odometry models' ``propagate``, in the same order: the
-    same results bit for bit for the differential drive and the tricycles; for Ackermann to
-    the last bit (``math.tan`` here, ``np.tan`` there, which differ in the last bit for about
-    0.5 % of angles)."""
+    ``model`` (:func:`_increment_motion`)."""
     k = u.shape[0]
     std = np.empty(k)
     for j in range(k):
@@ -118,15 +144,8 @@ def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no 
     for i in range(p.shape[0]):
         a = z[i, 0] * std[0] + u[0]
         b = z[i, 1] * std[1] + u[1]
-        if model == MOTION_DIFFERENTIAL:
-            d_forward = 0.5 * (a + b)
-            d_theta = (a - b) / c0
-        elif model == MOTION_TRICYCLE:
-            d_theta = c1 * a * math.sin(b) / c0
-            d_forward = a * math.cos(b)
-        else:
-            d_forward = 0.5 * (a + b)
-            d_theta = d_forward * math.tan(z[i, 2] * std[2] + u[2]) / c0
+        c = z[i, 2] * std[2] + u[2] if k > 2 else 0.0
+        d_forward, d_theta = _increment_motion(model, a, b, c, c0, c1)
         th = p[i, 2] + d_theta
         out[i, 0] = p[i, 0] + d_forward * math.cos(th)
         out[i, 1] = p[i, 1] + d_forward * math.sin(th)
@@ -267,14 +286,27 @@ class OdometryModel:
                 f"{type(self).__name__}.propagate: increments must have shape ({k},) or (N, {k}) "
                 f"for {self.increment_names}, got {inc.shape}"
             )
+        motion = self.compiled_motion()
+        p = poses
+        if motion is not None and type(p) is np.ndarray and p.dtype == np.float64:
+            # the stock models on matching shapes: one compiled pass (move_poses)
+            if p.shape == (3,) and inc.ndim == 1:
+                out = np.empty((1, 3))
+                move_poses(p.reshape(1, 3), inc.reshape(1, k), *motion, out)
+                return out.reshape(3)
+            if p.ndim == 2 and p.shape[1] == 3 and inc.shape == (p.shape[0], k):
+                out = np.empty(p.shape)
+                move_poses(np.ascontiguousarray(p), np.ascontiguousarray(inc), *motion, out)
+                return out
         return self._step(poses, *(inc[..., j] for j in range(k)))
 
     def _step(self, poses: np.ndarray, *columns: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
     def compiled_motion(self) -> tuple[int, float, float] | None:
-        """``(model, c0, c1)`` of :func:`propagate_noised` for this model, or None (then a
-        localiser noises the increments and calls :meth:`propagate`)."""
+        """``(model, c0, c1)`` of :func:`move_poses` / :func:`propagate_noised` for this
+        model, or None (then :meth:`propagate` runs ``_step``, and a localiser noises the
+        increments and calls :meth:`propagate`)."""
         return None
 
     def __repr__(self) -> str:

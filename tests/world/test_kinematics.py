@@ -181,3 +181,34 @@ def test_propagate_fast_path_matches_the_formula() -> None:
     assert np.array_equal(got[:, 2], (theta + np.pi) % (2 * np.pi) - np.pi)
     assert got.base is None or got.base is not poses  # a new array, input untouched
     assert np.array_equal(model.propagate(poses.tolist(), inc), got)  # lists still work
+
+
+@pytest.mark.parametrize(
+    "model",
+    [
+        DiffDriveOdometry(0.3),
+        TricycleOdometry(0.5),
+        TricycleOdometry(0.5, rear_steered=True),
+        AckermannOdometry(0.6),
+    ],
+    ids=repr,
+)
+def test_compiled_propagate_is_the_models_own_step(model) -> None:
+    """The stock models' ``propagate`` runs one compiled pass on (3,)/(k,) and (N, 3)/(N, k);
+    it equals the model's numpy ``_step`` (bit for bit but Ackermann's tan, to 1e-15 m)."""
+    rng = np.random.default_rng(2)
+    k = model.n_increments
+    poses = np.column_stack([rng.uniform(-5, 5, (50, 2)), rng.uniform(-math.pi, math.pi, 50)])
+    inc = rng.normal(0.0, 0.05, (50, k))
+    want = model._step(poses, *(inc[:, j] for j in range(k)))
+    got = model.propagate(poses, inc)
+    one = model.propagate(poses[7], inc[7])
+    assert got.shape == (50, 3) and one.shape == (3,)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(one, want[7], rtol=0, atol=1e-15)
+    if not isinstance(model, AckermannOdometry):
+        assert np.array_equal(got, want) and np.array_equal(one, want[7])
+    broadcast = model.propagate(poses, inc[0])  # (N, 3) with one (k,): the numpy path
+    np.testing.assert_allclose(
+        broadcast, model.propagate(poses, np.tile(inc[0], (50, 1))), atol=1e-15
+    )
