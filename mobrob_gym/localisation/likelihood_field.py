@@ -11,10 +11,9 @@ every beam end point of a particle inside the bounds falls on the grid). Constru
    of it: :func:`stamp_wall_distances` (compiled) visits, per wall, the cells of its bounding
    box grown by the cap and keeps the smallest exact point-segment distance. That runs on
    the sub-grid around the walls reaching ``far_distance`` (plus two cells) beyond them; the
-   rest of the grid (most of the ``max_range`` margin) is the cap. A field of a 10 m map at
-   5 cm cells takes about a millisecond. (Before: ``scipy.ndimage.distance_transform_edt``
-   to the rasterised walls, then exact distances to the walls owning the nearest wall cells:
-   several times slower, and off by up to a cell near wall junctions.)
+   rest of the grid (most of the ``max_range`` margin) is the cap. The default env's field (a
+   112-wall corridor map, 5 cm cells) takes about 4 ms. (An EDT to the rasterised walls, as
+   before, was 2.5 times slower and off by up to a cell near wall junctions.)
 2. a flat float32 table holds, per cell, the log of a robust mixture (Thrun et al.,
    *Probabilistic Robotics*, ch. 6.4; ROS AMCL's ``likelihood_field`` model)::
 
