@@ -10,14 +10,7 @@ from scipy.special import logsumexp
 
 from mobrob_gym.localisation import mcl_kernels as K
 from mobrob_gym.localisation.belief import weighted_pose_stats
-from mobrob_gym.world.kinematics import (
-    AckermannOdometry,
-    DiffDriveOdometry,
-    TricycleOdometry,
-    _advance,
-    advance_poses,
-    propagate_noised,
-)
+from mobrob_gym.world.kinematics import _advance, advance_poses
 
 
 def _particles(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -95,42 +88,6 @@ def test_advance_kernel_matches_the_broadcast_path() -> None:
     want = np.array([_advance(p[i], d_fwd[i], d_th[i]) for i in range(300)])
     np.testing.assert_allclose(got, want, atol=1e-12)
     assert np.all(np.abs(got[:, 2]) <= math.pi)
-
-
-@pytest.mark.parametrize(
-    "model",
-    [
-        DiffDriveOdometry(0.3),
-        TricycleOdometry(0.5),
-        TricycleOdometry(0.5, rear_steered=True),
-        AckermannOdometry(0.6),
-    ],
-    ids=repr,
-)
-def test_propagate_noised_is_noise_then_propagate(model) -> None:
-    """The compiled motion update equals noising the increments and ``model.propagate``."""
-    from mobrob_gym.localisation.base import kind_masks
-
-    rng = np.random.default_rng(4)
-    n, k = 300, model.n_increments
-    p = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-math.pi, math.pi, n)])
-    dist, _ = kind_masks(model)
-    rel, absolute = np.where(dist, 0.1, 0.0), np.where(dist, 0.002, 0.02)
-    for u in (rng.normal(0, 0.05, k), np.zeros(k)):
-        z = rng.standard_normal((n, k))
-        want = model.propagate(p, u + (np.abs(u) * rel + absolute) * z)
-        got = np.empty((n, 3))
-        propagate_noised(p, u, rel, absolute, z, *model.compiled_motion(), got)
-        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
-
-
-def test_subclassed_models_keep_their_own_motion() -> None:
-    class Skids(DiffDriveOdometry):
-        def _step(self, poses, d_right, d_left):
-            return super()._step(poses, 0.9 * d_right, 0.9 * d_left)
-
-    assert Skids(0.3).compiled_motion() is None
-    assert DiffDriveOdometry(0.3).compiled_motion() is not None
 
 
 def test_add_compass_loglik_is_the_von_mises_expression() -> None:

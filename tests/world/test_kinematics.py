@@ -183,16 +183,15 @@ def test_propagate_fast_path_matches_the_formula() -> None:
     assert np.array_equal(model.propagate(poses.tolist(), inc), got)  # lists still work
 
 
-@pytest.mark.parametrize(
-    "model",
-    [
-        DiffDriveOdometry(0.3),
-        TricycleOdometry(0.5),
-        TricycleOdometry(0.5, rear_steered=True),
-        AckermannOdometry(0.6),
-    ],
-    ids=repr,
-)
+STOCK_MODELS = [
+    DiffDriveOdometry(0.3),
+    TricycleOdometry(0.5),
+    TricycleOdometry(0.5, rear_steered=True),
+    AckermannOdometry(0.6),
+]
+
+
+@pytest.mark.parametrize("model", STOCK_MODELS, ids=repr)
 def test_compiled_propagate_is_the_models_own_step(model) -> None:
     """The stock models' ``propagate`` runs one compiled pass on (3,)/(k,) and (N, 3)/(N, k);
     it equals the model's numpy ``_step`` (bit for bit but Ackermann's tan, to 1e-15 m)."""
@@ -212,3 +211,37 @@ def test_compiled_propagate_is_the_models_own_step(model) -> None:
     np.testing.assert_allclose(
         broadcast, model.propagate(poses, np.tile(inc[0], (50, 1))), atol=1e-15
     )
+
+
+@pytest.mark.parametrize("model", STOCK_MODELS, ids=repr)
+def test_propagate_noised_is_noise_then_the_models_own_step(model) -> None:
+    """MCL's compiled motion update equals noising the increments and the model's numpy
+    ``_step`` (bit for bit but Ackermann's tan)."""
+    from mobrob_gym.localisation.base import kind_masks
+    from mobrob_gym.world.kinematics import propagate_noised
+
+    rng = np.random.default_rng(4)
+    n, k = 300, model.n_increments
+    p = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-math.pi, math.pi, n)])
+    dist, _ = kind_masks(model)
+    rel, absolute = np.where(dist, 0.1, 0.0), np.where(dist, 0.002, 0.02)
+    for u in (rng.normal(0, 0.05, k), np.zeros(k)):
+        z = rng.standard_normal((n, k))
+        inc = z * (np.abs(u) * rel + absolute) + u
+        want = model._step(p, *(inc[:, j] for j in range(k)))
+        got = np.empty((n, 3))
+        propagate_noised(p, u, rel, absolute, z, *model.compiled_motion(), got)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-15)
+        if not isinstance(model, AckermannOdometry):
+            assert np.array_equal(got, want)
+
+
+def test_subclassed_models_keep_their_own_motion() -> None:
+    class Skids(DiffDriveOdometry):
+        def _step(self, poses, d_right, d_left):
+            return super()._step(poses, 0.9 * d_right, 0.9 * d_left)
+
+    assert Skids(0.3).compiled_motion() is None
+    assert DiffDriveOdometry(0.3).compiled_motion() is not None
+    p, u = np.zeros((4, 3)), np.full((4, 2), 0.1)
+    assert np.allclose(Skids(0.3).propagate(p, u)[:, 0], 0.09)  # its own _step, not the kernel
