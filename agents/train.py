@@ -44,6 +44,7 @@ from agents.callbacks import (
 )
 from agents.errors import UsageError
 from agents.fileio import atomic_save_model, atomic_save_pickle, atomic_write_text
+from agents.interrupt import InterruptWatch, RaiseOnInterrupt
 from agents.ppo_config import PPOConfig, build_ppo_kwargs, load_ppo_config, ppo_config_to_yaml
 from agents.suite import BenchmarkSuite, load_suite
 from agents.vec import make_vec_env
@@ -161,7 +162,8 @@ def _learn(
     logger = _logger(run_dir, verbose)
     model.set_logger(logger)
     episode_log = EpisodeLogCallback(run_dir / "episodes.csv", resume_from=resume_from)
-    cbs: list[BaseCallback] = [episode_log]
+    watch = InterruptWatch()
+    cbs: list[BaseCallback] = [RaiseOnInterrupt(watch), episode_log]
     if config.checkpoint_freq > 0:
         cbs.append(
             PeriodicCheckpointCallback(
@@ -179,15 +181,18 @@ def _learn(
     start = time.perf_counter()
     learn_end: float | None = None
     try:
-        model.learn(
-            remaining,
-            callback=CallbackList(cbs),
-            progress_bar=progress_bar,
-            reset_num_timesteps=resume_from is None,
-        )
-        learn_end = time.perf_counter()
-        if evaluator is not None and evaluator.last_eval_step != model.num_timesteps:
-            evaluator.evaluate_now()  # the final model competes for best_model too
+        with watch:
+            model.learn(
+                remaining,
+                callback=CallbackList(cbs),
+                progress_bar=progress_bar,
+                reset_num_timesteps=resume_from is None,
+            )
+            learn_end = time.perf_counter()
+            if evaluator is not None and evaluator.last_eval_step != model.num_timesteps:
+                evaluator.evaluate_now()  # the final model competes for best_model too
+            if watch.requested:  # a SIGINT that landed where it was swallowed
+                raise KeyboardInterrupt
     except KeyboardInterrupt:
         interrupted = True
     finally:

@@ -13,7 +13,9 @@ really does. Parts:
 - ``physics``: ``world.step_control(k)`` (wheel-speed loops + k substeps of contact + pymunk);
 - ``odometry``: ``vehicle.read_increments()``;
 - ``sensors``: ``sensors.read`` (its ``scanner`` share listed separately);
-- ``loc.predict`` / ``loc.update`` / ``loc.estimate``: the localiser's three phases;
+- ``localiser``: ``loc.step(increments, readings)``, the localiser's whole step; its
+  ``predict`` / ``update`` / ``estimate`` listed separately where it calls them (MCL's fused
+  step calls none of them, except ``estimate`` on a multimodal or tempered belief);
 - ``tracking``: the two path trackers (true and estimated pose projected onto the path);
 - ``observation`` and ``reward``; ``info``: the info dict;
 - ``glue``: what is left of ``step`` (action checks, bookkeeping, the timers' own overhead,
@@ -44,9 +46,10 @@ PARTS = (
     "odometry",
     "sensors",
     "  of which scanner",
-    "loc.predict",
-    "loc.update",
-    "loc.estimate",
+    "localiser",
+    "  of which predict",
+    "  of which update",
+    "  of which estimate",
     "tracking",
     "observation",
     "reward",
@@ -87,9 +90,10 @@ def _instrument(env: Any, timers: Timers) -> None:
     if ep.sensors.scanner is not None:
         ep.sensors.scanner.scan = w("  of which scanner", ep.sensors.scanner.scan)
     loc = ep.localiser
-    loc.predict = w("loc.predict", loc.predict)
-    loc.update = w("loc.update", loc.update)
-    loc.estimate = w("loc.estimate", loc.estimate)
+    loc.step = w("localiser", loc.step)
+    loc.predict = w("  of which predict", loc.predict)
+    loc.update = w("  of which update", loc.update)
+    loc.estimate = w("  of which estimate", loc.estimate)
 
 
 def measure(make: Callable[[], gym.Env], steps: int, repeats: int, seed: int = 0):

@@ -26,7 +26,7 @@ from typing import Any, TypeVar
 
 import numba
 
-__all__ = ["kernel"]
+__all__ = ["inline_kernel", "kernel"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -34,3 +34,11 @@ F = TypeVar("F", bound=Callable[..., Any])
 def kernel(fn: F) -> F:
     """Compile ``fn`` with this package's numba settings (see the module docstring)."""
     return numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=True)(fn)
+
+
+def inline_kernel(fn: F) -> F:
+    """:func:`kernel`, and inlined into the kernels that call it (numba's ``inline="always"``,
+    at the level of numba's IR): for small per-element helpers in hot loops, where a call
+    costs as much as the work; still callable from Python."""
+    settings = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
+    return numba.njit(inline="always", **settings)(fn)

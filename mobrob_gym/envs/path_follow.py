@@ -238,12 +238,10 @@ class PathFollowEnv(gym.Env):
         delta = vehicle.odometry.propagate(_ORIGIN, increments)
         self._speed = float(delta[0]) / self.control_dt
         self._yaw_rate = float(delta[2]) / self.control_dt
-        ep.localiser.predict(increments)
         self._pose = pose = vehicle.pose  # the true pose, once per step
         readings = ep.sensors.read(self._t, self.control_dt, pose, vehicle.yaw_rate, ep.sensor_rng)
-        ep.localiser.update(readings)
         self._readings = readings
-        self._estimate = est = ep.localiser.estimate()
+        self._estimate = est = ep.localiser.step(increments, readings)  # predict, update, estimate
 
         progress_delta = self._true_track.update(pose)
         if est.valid:

@@ -6,6 +6,7 @@ The interface (docs/ARCHITECTURE.md)::
     loc.predict(increments (k,))          # odometry increments from the vehicle's encoders
     loc.update(readings)                  # a mobrob_gym.sensors SensorReadings
     loc.estimate() -> Estimate(pose (3,), cov (3, 3), ess_fraction, valid)
+    loc.step(increments, readings) -> Estimate   # the three above, in that order (the env's)
 
 ``readings`` is duck-typed: the localisers read the attributes ``ranges``, ``gps``,
 ``compass``, ``beacons`` and (oracle only) ``true_pose``; an attribute that is missing or None
@@ -134,3 +135,11 @@ class Localiser(abc.ABC):
     @abc.abstractmethod
     def estimate(self) -> Estimate:
         """The current belief as an :class:`Estimate`."""
+
+    def step(self, increments: np.ndarray, readings: Any) -> Estimate:
+        """One control step: :meth:`predict` with ``increments``, :meth:`update` with
+        ``readings``, then :meth:`estimate`. A localiser may do this faster in one pass (MCL
+        does); the result must be the same as the three calls'."""
+        self.predict(increments)
+        self.update(readings)
+        return self.estimate()

@@ -69,6 +69,11 @@ from mobrob_gym.localisation.config import MclConfig
 from mobrob_gym.localisation.free_space import FreeSpaceSampler, supports_fast_sampling
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
+from mobrob_gym.localisation.mcl_fused import (
+    STATUS_NO_TERMS,
+    STATUS_UNIMODAL,
+    mcl_step,
+)
 from mobrob_gym.localisation.mcl_kernels import (
     add_compass_loglik,
     combine_normalise,
@@ -82,6 +87,8 @@ __all__ = ["MonteCarloLocaliser", "field_key", "likelihood_field_for"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 _INJECTION_POOL = 64  # free-space poses drawn at once for augmented-MCL injection [-]
+_NO_GPS, _NO_INDEX, _NO_ROWS = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
+_LL = -4  # the log-likelihood buffer's place in MonteCarloLocaliser._fused_args
 
 
 def likelihood_field_for(map: Any, max_range: float, config: MclConfig) -> LikelihoodField:
@@ -216,6 +223,15 @@ class MonteCarloLocaliser(Localiser):
         self._pool, self._pool_next = np.zeros((0, 3)), 0  # injection poses, next unused
         self._uniform = (np.zeros(0), np.zeros(0))  # uniform log-weights and weights
         self._map_bounds = None if map is None else tuple(float(b) for b in map.bounds)
+        sm = cfg.sensors
+        gps_inv, kappa = 1.0 / sm.gps_std**2, 1.0 / sm.compass_std**2
+        self._gps_terms = (-0.5 * gps_inv, math.log(gps_inv) - _LOG_2PI)  # as in update
+        self._compass_terms = (kappa, 0.5 * (math.log(kappa) - _LOG_2PI))
+        self._fused_fixed: tuple | None = None
+        self._fused = (  # step() in one compiled pass (mcl_fused.py)
+            self._motion is not None and self._fast_resample and not cfg.kld
+            and self._scan is not None
+        )  # fmt: skip
 
     # -- state ------------------------------------------------------------------------------
     @property
@@ -243,12 +259,16 @@ class MonteCarloLocaliser(Localiser):
         if self._p is None:
             raise RuntimeError("mcl: call reset() before predict/update/particles")
 
+    def _uniform_for(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Uniform log-weights and weights (n,): shared, read-only (never written in place)."""
+        if self._uniform[0].shape[0] != n:
+            self._uniform = (_read_only(np.full(n, -math.log(n))), _read_only(np.full(n, 1.0 / n)))
+        return self._uniform
+
     def _set(self, particles: np.ndarray) -> None:
         n = particles.shape[0]
         self._p = particles
-        if self._uniform[0].shape[0] != n:  # shared, never written in place (see _normalise)
-            self._uniform = (_read_only(np.full(n, -math.log(n))), _read_only(np.full(n, 1.0 / n)))
-        self._logw, self._w = self._uniform
+        self._logw, self._w = self._uniform_for(n)
         self._ess = float(n)
         self._estimate = None
         self._degenerate = False
@@ -439,6 +459,108 @@ class MonteCarloLocaliser(Localiser):
             log_avg = self._normalise(prior, ll, beta)
         if log_avg is not None and terms:
             self._track_likelihood(log_avg / terms)
+
+    # -- the whole step ---------------------------------------------------------------------
+    def step(self, increments: np.ndarray, readings: Any) -> Estimate:
+        """:meth:`predict`, :meth:`update`, :meth:`estimate` in one compiled pass
+        (:mod:`~mobrob_gym.localisation.mcl_fused`: the same random draws in the same order,
+        the same results to rounding) when the filter allows it: a stock odometry model, the
+        systematic resampler, no KLD, a scan model, and this step a scan and no beacon
+        sighting; else the three methods. Bad input raises before the belief changes. The
+        returned estimate's arrays are read-only (the filter keeps them for :meth:`estimate`,
+        which returns copies)."""
+        if not self._fused:
+            return super().step(increments, readings)
+        sm = self.config.sensors
+        beacons = reading(readings, "beacons") if sm.use_beacons else None
+        ranges = reading(readings, "ranges")
+        if ranges is None or (beacons is not None and np.size(beacons)):
+            return super().step(increments, readings)
+        self._require()
+        u = np.asarray(increments, dtype=np.float64)
+        if u.shape != (self._k,) or not all(map(math.isfinite, u.tolist())):
+            raise increments_error(increments, self.model, self._k)
+        r = self._scan.prepared(ranges)
+        gps = reading(readings, "gps") if sm.use_gps else None
+        gps_xy = _NO_GPS if gps is None else np.array(_finite_pair(gps, "readings.gps"))
+        compass = reading(readings, "compass") if sm.use_compass else None
+        cz = math.nan if compass is None else float(compass)
+        if compass is not None and not math.isfinite(cz):
+            raise ValueError(f"readings.compass must be finite [rad], got {compass!r}")
+        p, rng = self._p, self.rng
+        n = p.shape[0]
+        n_inject = int(self.injection_probability() * n + 0.5)  # resample_if_due's draws
+        self.last_injected = 0
+        resample = self._ess < self.config.resample_threshold * n or n_inject > 0
+        u0, index, rows = 0.0, _NO_INDEX, _NO_ROWS
+        if resample:
+            u0 = rng.random()
+            if n_inject > 0:
+                n_inject = min(n_inject, n)
+                rows = self._injected_poses(n_inject)
+                index = _distinct_indexes(rng, n, n_inject)
+        z = rng.standard_normal((n, self._k))  # predict's draws
+        prior = self._uniform_for(n)[0] if resample else self._logw
+        out, logw, w, mean, cov = (np.empty_like(p), np.empty(n), np.empty(n), np.empty(3),
+                                   np.empty((3, 3)))  # fmt: skip
+        fixed = self._fused_args(n)
+        n_used, log_total, ess, status = mcl_step(
+            p, self._w, resample, u0, index, rows, u, z, r, gps_xy, cz, prior, out, logw, w, mean,
+            cov, *fixed,
+        )  # fmt: skip
+        if resample:
+            self._set(out)
+            self.n_resamples += 1
+            if n_inject > 0:
+                self.last_injected = n_inject
+                self.total_injected += n_inject
+        else:
+            self._p, self._estimate = out, None
+        if status == STATUS_NO_TERMS:  # update had nothing to weigh with
+            return self.estimate()
+        terms = n_used + (gps is not None) + (compass is not None)
+        return self._after_fused(prior, fixed[_LL], logw, w, mean, cov, log_total, ess, status,
+                                 terms)  # fmt: skip
+
+    def _fused_args(self, n: int) -> tuple:
+        """:func:`~mobrob_gym.localisation.mcl_fused.mcl_step`'s arguments after ``cov`` for
+        ``n`` particles (kept while ``n`` holds): the motion, scan, GPS and compass constants,
+        the scratch buffers (the resampled set, the log-likelihood, cosines and sines), the
+        estimate rule's bounds."""
+        fixed = self._fused_fixed
+        if fixed is None or fixed[_LL].shape[0] != n:
+            cfg = self.config
+            fixed = self._fused_fixed = (
+                self._std_rel, self._std_abs, *self._motion, *self._scan.kernel_args,
+                *self._gps_terms, *self._compass_terms, np.empty((n, 3)), np.empty(n),
+                np.empty((n, 2)), cfg.cluster_radius**2, cfg.cluster_heading**2,
+            )  # fmt: skip
+        return fixed
+
+    def _after_fused(self, prior, ll, logw, w, mean, cov, log_total, ess, status, terms):
+        """``update``'s and ``estimate``'s bookkeeping after a fused step with a measurement
+        term: normalised weights (or a degenerate uniform belief), tempering, the likelihood
+        averages, the estimate (the kernel's when unimodal and untempered, else the rule's)."""
+        self.last_temper = 1.0
+        if not math.isfinite(log_total):  # as _normalise: uniform and degenerate
+            self._set(self._p)
+            self._degenerate = True
+            return self.estimate()
+        n = self._p.shape[0]
+        self._logw, self._w, self._ess, self._degenerate = logw, w, float(ess), False
+        log_avg: float | None = float(log_total)
+        floor = self.config.min_ess_fraction * n
+        if self._ess < floor and floor > 1.0:
+            self.last_temper = beta = self._temper(prior, ll, floor)
+            log_avg = self._normalise(prior, ll, beta)
+            status = -1  # the kernel's summary is of other weights
+        if log_avg is not None:
+            self._track_likelihood(log_avg / terms)
+        if status != STATUS_UNIMODAL:
+            return self.estimate()
+        mean.flags.writeable = cov.flags.writeable = False
+        self._estimate = est = Estimate(mean, cov, self._ess / n, True)
+        return est
 
     @staticmethod
     def _temper(prior: np.ndarray, ll: np.ndarray, floor: float) -> float:

@@ -22,10 +22,11 @@ import math
 
 import numpy as np
 
-from mobrob_gym.jit import kernel
+from mobrob_gym.jit import inline_kernel, kernel
 
 __all__ = [
     "add_compass_loglik",
+    "beam_sum",
     "combine_normalise",
     "pose_stats",
     "scan_loglik",
@@ -33,6 +34,7 @@ __all__ = [
     "second_moment",
     "systematic_gather",
     "systematic_pick",
+    "used_beam_points",
     "weighted_mean_pose",
 ]
 
@@ -47,29 +49,50 @@ def scan_loglik(p, bx, by, x0, y0, inv_res, nx, ny, table, out):  # pragma: no c
     grid coordinates, each clamped into the grid (an end point off the grid, or NaN, reads a
     border cell: such a particle is far outside the map's bounds anyway).
     """
-    n = p.shape[0]
-    nb = bx.shape[0]
+    for i in range(p.shape[0]):
+        out[i] = beam_sum(
+            p[i, 0], p[i, 1], math.cos(p[i, 2]), math.sin(p[i, 2]), bx, by, x0, y0, inv_res,
+            nx, ny, table,
+        )  # fmt: skip
+
+
+@inline_kernel
+def beam_sum(x, y, c, s, bx, by, x0, y0, inv_res, nx, ny, table):  # pragma: no cover - compiled
+    """One pose's sum of ``table`` at the beam end points ``bx``, ``by`` (B,) [m] (robot frame)
+    seen from ``(x, y)`` [m] with heading cosine ``c`` and sine ``s``: :func:`scan_loglik`'s
+    inner loop (the grid and clamping as described there)."""
     xmax = nx - 1.0
     ymax = ny - 1.0
-    for i in range(n):
-        c = math.cos(p[i, 2])
-        s = math.sin(p[i, 2])
-        gx0 = (p[i, 0] - x0) * inv_res
-        gy0 = (p[i, 1] - y0) * inv_res
-        acc = 0.0
-        for b in range(nb):
-            gx = gx0 + (c * bx[b] - s * by[b]) * inv_res
-            gy = gy0 + (s * bx[b] + c * by[b]) * inv_res
-            if not gx > 0.0:  # also NaN
-                gx = 0.0
-            elif gx > xmax:
-                gx = xmax
-            if not gy > 0.0:
-                gy = 0.0
-            elif gy > ymax:
-                gy = ymax
-            acc += table[int(gy) * nx + int(gx)]
-        out[i] = acc
+    gx0 = (x - x0) * inv_res
+    gy0 = (y - y0) * inv_res
+    acc = 0.0
+    for b in range(bx.shape[0]):
+        gx = gx0 + (c * bx[b] - s * by[b]) * inv_res
+        gy = gy0 + (s * bx[b] + c * by[b]) * inv_res
+        if not gx > 0.0:  # also NaN
+            gx = 0.0
+        elif gx > xmax:
+            gx = xmax
+        if not gy > 0.0:
+            gy = 0.0
+        elif gy > ymax:
+            gy = ymax
+        acc += table[int(gy) * nx + int(gx)]
+    return acc
+
+
+@kernel
+def used_beam_points(r, cos_b, sin_b, max_range, bx, by):  # pragma: no cover - compiled
+    """The end points ``(r cos, r sin)`` [m] of the beams with a return (``0 <= r[j] <
+    max_range``, not NaN) into ``bx``, ``by`` (B,) scratch; returns how many."""
+    nb = 0
+    for j in range(r.shape[0]):
+        rj = r[j]
+        if rj >= 0.0 and rj < max_range:
+            bx[nb] = rj * cos_b[j]
+            by[nb] = rj * sin_b[j]
+            nb += 1
+    return nb
 
 
 @kernel
@@ -79,13 +102,7 @@ def scan_loglik_ranges(
     """:func:`scan_loglik` of the beams with a return: beam ``j`` is used when ``0 <= r[j] <
     max_range`` (not NaN); its end point ``(r cos, r sin)`` [m] goes to ``bx``, ``by`` (B,)
     scratch; returns the number used (0: ``out`` is all zeros)."""
-    nb = 0
-    for j in range(r.shape[0]):
-        rj = r[j]
-        if rj >= 0.0 and rj < max_range:
-            bx[nb] = rj * cos_b[j]
-            by[nb] = rj * sin_b[j]
-            nb += 1
+    nb = used_beam_points(r, cos_b, sin_b, max_range, bx, by)
     scan_loglik(p, bx[:nb], by[:nb], x0, y0, inv_res, nx, ny, table, out)
     return nb
 

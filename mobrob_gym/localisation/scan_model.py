@@ -49,6 +49,7 @@ class ScanLikelihood:
             raise ValueError("beam_angles must be a non-empty finite (B,) array [rad]")
         self.field = field
         self.n_beams = angles.size
+        self._shape = (self.n_beams,)
         self.max_range = float(max_range)
         if max_beams and max_beams < angles.size:
             self.beam_subset = np.unique(
@@ -66,6 +67,10 @@ class ScanLikelihood:
         self.n_used = 0
         self._out = np.empty(max(1, int(capacity)))
         self._bx, self._by = np.empty(self._cos.size), np.empty(self._cos.size)  # scratch
+        self.kernel_args = (  # scan_loglik_ranges' arguments between r and out
+            self._cos, self._sin, self.max_range, self._bx, self._by, self._x0, self._y0,
+            self._inv_res, self._nx, self._ny, self._table,
+        )  # fmt: skip
 
     def used_beams(self, ranges: np.ndarray) -> np.ndarray:
         """Indexes (into the full scan) of the beams that carry an end point."""
@@ -78,18 +83,26 @@ class ScanLikelihood:
         Sets ``self.n_used``, the number of beams that carried an end point (0: all zeros).
         The result is a view of a buffer that the next call overwrites: copy it to keep it.
         """
-        r = np.asarray(ranges, dtype=np.float64)
-        if r.shape != (self.n_beams,):
-            raise ValueError(f"ranges must have shape ({self.n_beams},), got {r.shape}")
-        if self._subsampled:
-            r = r[self.beam_subset]
+        r = self.prepared(ranges)
         p = np.ascontiguousarray(particles, dtype=np.float64)
         n = p.shape[0]
         if n > self._out.shape[0]:
             self._out = np.empty(max(n, 2 * self._out.shape[0]))
         out = self._out[:n]
-        self.n_used = scan_loglik_ranges(
-            p, np.ascontiguousarray(r), self._cos, self._sin, self.max_range, self._bx,
-            self._by, self._x0, self._y0, self._inv_res, self._nx, self._ny, self._table, out,
-        )  # fmt: skip
+        self.n_used = scan_loglik_ranges(p, r, *self.kernel_args, out)
         return out
+
+    def prepared(self, ranges: np.ndarray) -> np.ndarray:
+        """``ranges`` (B,) checked, thinned to the beam subset, contiguous float64: the ``r``
+        of :func:`~mobrob_gym.localisation.mcl_kernels.scan_loglik_ranges`."""
+        if (  # the scanner's own output: nothing to convert
+            type(ranges) is np.ndarray and ranges.dtype == np.float64 and not self._subsampled
+            and ranges.shape == self._shape and ranges.flags.c_contiguous
+        ):  # fmt: skip
+            return ranges
+        r = np.asarray(ranges, dtype=np.float64)
+        if r.shape != (self.n_beams,):
+            raise ValueError(f"ranges must have shape ({self.n_beams},), got {r.shape}")
+        if self._subsampled:
+            r = r[self.beam_subset]
+        return np.ascontiguousarray(r)

@@ -33,7 +33,7 @@ import numpy as np
 
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import check_positive
-from mobrob_gym.jit import kernel
+from mobrob_gym.jit import inline_kernel, kernel
 
 __all__ = [
     "AckermannOdometry",
@@ -101,8 +101,8 @@ def _advance(poses: np.ndarray, d_forward: ArrayLike, d_theta: ArrayLike) -> np.
 MOTION_DIFFERENTIAL, MOTION_TRICYCLE, MOTION_ACKERMANN = 0, 1, 2  # propagate_noised's models
 
 
-@kernel
-def _increment_motion(model, a, b, c, c0, c1):  # pragma: no cover - compiled
+@inline_kernel
+def increment_motion(model, a, b, c, c0, c1):  # pragma: no cover - compiled
     """``(d_forward, d_theta)`` of one increment vector ``(a, b[, c])`` through ``model``:
     ``MOTION_DIFFERENTIAL`` (``c0`` = wheel base), ``MOTION_TRICYCLE`` (``c0`` = axle
     distance, ``c1`` = -1 rear-steered else 1) or ``MOTION_ACKERMANN`` (``c0`` = wheelbase).
@@ -121,11 +121,11 @@ def _increment_motion(model, a, b, c, c0, c1):  # pragma: no cover - compiled
 @kernel
 def move_poses(p, inc, model, c0, c1, out):  # pragma: no cover - compiled
     """``out[i]`` = ``p[i]`` (N, 3) moved by the increments ``inc[i]`` (N, k) through
-    ``model`` (:func:`_increment_motion`): ``propagate`` of the stock odometry models."""
+    ``model`` (:func:`increment_motion`): ``propagate`` of the stock odometry models."""
     k = inc.shape[1]
     for i in range(p.shape[0]):
         c = inc[i, 2] if k > 2 else 0.0
-        d_forward, d_theta = _increment_motion(model, inc[i, 0], inc[i, 1], c, c0, c1)
+        d_forward, d_theta = increment_motion(model, inc[i, 0], inc[i, 1], c, c0, c1)
         th = p[i, 2] + d_theta
         out[i, 0] = p[i, 0] + d_forward * math.cos(th)
         out[i, 1] = p[i, 1] + d_forward * math.sin(th)
@@ -136,7 +136,7 @@ def move_poses(p, inc, model, c0, c1, out):  # pragma: no cover - compiled
 def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no cover - compiled
     """MCL's motion update in one pass: ``out[i]`` = ``p[i]`` (N, 3) moved by the increments
     ``u + (rel |u| + absolute) * z[i]`` (k,), ``z`` (N, k) standard normal draws, through
-    ``model`` (:func:`_increment_motion`)."""
+    ``model`` (:func:`increment_motion`)."""
     k = u.shape[0]
     std = np.empty(k)
     for j in range(k):
@@ -145,7 +145,7 @@ def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no 
         a = z[i, 0] * std[0] + u[0]
         b = z[i, 1] * std[1] + u[1]
         c = z[i, 2] * std[2] + u[2] if k > 2 else 0.0
-        d_forward, d_theta = _increment_motion(model, a, b, c, c0, c1)
+        d_forward, d_theta = increment_motion(model, a, b, c, c0, c1)
         th = p[i, 2] + d_theta
         out[i, 0] = p[i, 0] + d_forward * math.cos(th)
         out[i, 1] = p[i, 1] + d_forward * math.sin(th)

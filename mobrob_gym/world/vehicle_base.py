@@ -38,6 +38,7 @@ import numpy as np
 import pymunk
 
 from mobrob_gym.angles import wrap_angle
+from mobrob_gym.world.contact import N_STATE, contact_substep
 from mobrob_gym.world.kinematics import OdometryModel
 from mobrob_gym.world.wheels import DriveParams, Wheel
 
@@ -77,6 +78,7 @@ except (ImportError, AttributeError):  # pragma: no cover - a pymunk without the
 
 
 GRAVITY = 9.81  # [m/s^2] for the static wheel loads
+_NO_MU = np.zeros(0)  # contact_substep's mu_rows when one friction holds for every wheel
 COLLISION_ROBOT = 1  # pymunk collision_type of the robot's shape
 
 
@@ -184,6 +186,13 @@ class Vehicle:
             w.set_angle(w.angle)
         self._driven = [w for w in wheels if w.driven]
         self._passive = [w for w in wheels if w.kind == "passive"]
+        # The wheels' contact state in one table (contact.py): driven rows, passive, the rest.
+        order = self._driven + self._passive + [w for w in wheels if w.kind == "caster"]
+        self._wheel_state = np.zeros((len(order), N_STATE))
+        for row, w in enumerate(order):
+            w.attach(self._wheel_state, row)
+        self._wheel_rows = np.array([order.index(w) for w in wheels], dtype=np.int64)
+        self._contact_counts = (len(self._driven), len(self._passive))
         self._max_accel = drive.max_wheel_accel
         # Steering servo (rate 0: none, as for differential drive).
         self._steer_rate = spec.max_steer_rate
@@ -244,140 +253,34 @@ class Vehicle:
 
         ``mu`` [-] is the floor friction: a float, or one value per wheel (order of
         ``wheels``). Sets the body's force and torque; the world then steps pymunk by ``dt``.
-        This is the hot path (plain floats, direct chipmunk calls).
+        The hot path: the contact runs compiled on the wheel-state table
+        (:func:`~mobrob_gym.world.contact.contact_substep`), the body is read and written by
+        direct chipmunk calls.
         """
         self._elapsed += dt
         if self._steer_rate > 0.0:
             self._steer_substep(dt)
+        if mu.__class__ is float:
+            mu_rows = _NO_MU
+        elif isinstance(mu, int):
+            mu, mu_rows = float(mu), _NO_MU
+        else:  # one value per wheel, in the order of ``wheels``: to the table's rows
+            per_wheel = np.asarray(mu, dtype=np.float64).reshape(-1)
+            if per_wheel.shape != self._wheel_rows.shape:
+                raise ValueError(
+                    f"mu must be one float or one per wheel ({len(self.wheels)}), got {mu!r}"
+                )
+            mu_rows = np.empty(per_wheel.shape[0])
+            mu_rows[self._wheel_rows] = per_wheel
+            mu = 0.0
         ptr = _handle(self.body)
-        ang = _get_angle(ptr)
-        w = _get_ang_vel(ptr)
         vel = _get_vel(ptr)
-        vx = vel.x
-        vy = vel.y
-        c = math.cos(ang)
-        s = math.sin(ang)
-        u = c * vx + s * vy  # CoG velocity in the body frame
-        v = c * vy - s * vx
-        u0 = u
-        v0 = v
-        w0 = w
-        inv_m = self._inv_mass
-        inv_i = self._inv_moment
-        driven = self._driven
-        passive = self._passive
-        if mu.__class__ is not float:
-            if isinstance(mu, int):
-                mu = float(mu)
-            else:
-                for wh, m in zip(self.wheels, mu, strict=True):
-                    wh.lim = m * wh.load * dt
-        # 1) Motors and warm start (last substep's impulses) of the driven wheels.
-        for wh in driven:
-            lim = mu * wh.load * dt if mu.__class__ is float else wh.lim
-            wh.lim = lim
-            pl = wh.pl
-            pt = wh.pt
-            if pl * pl + pt * pt > lim * lim:
-                f = lim / math.sqrt(pl * pl + pt * pt)
-                pl *= f
-                pt *= f
-                wh.pl = pl
-                wh.pt = pt
-            cd = wh.cos_a
-            sd = wh.sin_a
-            jx = pl * cd - pt * sd
-            jy = pl * sd + pt * cd
-            u += jx * inv_m
-            v += jy * inv_m
-            w += (wh.rx * jy - wh.ry * jx) * inv_i
-            om = wh.omega
-            # pymunk moves bodies with the velocity from before this step's forces; the spin
-            # angle does the same, so encoders and body stay consistent.
-            wh.spin += om * dt
-            duty = wh.duty
-            inertia = wh.inertia
-            # Motor torque G k_t i at the wheel; the current limit gives a constant torque.
-            torque = (wh.v_supply * duty - wh.v_bemf * om) * wh.gain
-            t_max = wh.torque_max
-            if -t_max <= torque <= t_max:
-                jp = inertia + dt * (wh.damping + wh.visc)
-                om = (inertia * om + dt * wh.torque_per_duty * duty) / jp
-            else:
-                jp = inertia + dt * wh.visc
-                om = (inertia * om + dt * (t_max if torque > 0.0 else -t_max)) / jp
-            wh.jp = jp  # effective spin inertia this substep (implicit damping)
-            wh.omega = om - pl * wh.radius / jp
-        # ... and of the passive wheels (lateral impulse only).
-        for wh in passive:
-            lim = mu * wh.load * dt if mu.__class__ is float else wh.lim
-            wh.lim = lim
-            pt = wh.pt
-            if pt > lim:
-                pt = wh.pt = lim
-            elif pt < -lim:
-                pt = wh.pt = -lim
-            jx = -pt * wh.sin_a
-            jy = pt * wh.cos_a
-            u += jx * inv_m
-            v += jy * inv_m
-            w += (wh.rx * jy - wh.ry * jx) * inv_i
-        # 2) One corrective pass (sequential impulses), friction circle per wheel.
-        for wh in driven:
-            rx = wh.rx
-            ry = wh.ry
-            cd = wh.cos_a
-            sd = wh.sin_a
-            pu = u - w * ry
-            pv = v + w * rx
-            pt_old = wh.pt
-            pt = pt_old - (pv * cd - pu * sd) * wh.m_lat
-            r = wh.radius
-            jp = wh.jp
-            pl_old = wh.pl
-            slip = pu * cd + pv * sd - wh.omega * r
-            pl = pl_old - slip / (wh.k_long + r * r / jp)
-            lim = wh.lim
-            mag2 = pl * pl + pt * pt
-            if mag2 > lim * lim:
-                f = lim / math.sqrt(mag2)
-                pl *= f
-                pt *= f
-            dl = pl - pl_old
-            dtt = pt - pt_old
-            jx = dl * cd - dtt * sd
-            jy = dl * sd + dtt * cd
-            u += jx * inv_m
-            v += jy * inv_m
-            w += (rx * jy - ry * jx) * inv_i
-            wh.omega -= dl * r / jp
-            wh.pl = pl
-            wh.pt = pt
-        for wh in passive:
-            rx = wh.rx
-            ry = wh.ry
-            cd = wh.cos_a
-            sd = wh.sin_a
-            pt_old = wh.pt
-            pt = pt_old - ((v + w * rx) * cd - (u - w * ry) * sd) * wh.m_lat
-            lim = wh.lim
-            if pt > lim:
-                pt = lim
-            elif pt < -lim:
-                pt = -lim
-            dtt = pt - pt_old
-            jx = -dtt * sd
-            jy = dtt * cd
-            u += jx * inv_m
-            v += jy * inv_m
-            w += (rx * jy - ry * jx) * inv_i
-            wh.pt = pt
-        # 3) Hand the predicted velocity change to pymunk as one force and one torque.
-        m_dt = self.mass / dt
-        fx = (u - u0) * m_dt
-        fy = (v - v0) * m_dt
-        _set_force(ptr, (c * fx - s * fy, s * fx + c * fy))
-        _set_torque(ptr, (w - w0) / (inv_i * dt))
+        fx, fy, torque = contact_substep(
+            self._wheel_state, *self._contact_counts, dt, mu, mu_rows, _get_angle(ptr),
+            _get_ang_vel(ptr), vel.x, vel.y, self._inv_mass, self._inv_moment, self.mass,
+        )  # fmt: skip
+        _set_force(ptr, (fx, fy))
+        _set_torque(ptr, torque)
 
     def _steer_substep(self, dt: float) -> None:
         """Rate-limited steering servo: move toward the target by at most rate * dt."""

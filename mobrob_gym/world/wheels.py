@@ -23,8 +23,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from mobrob_gym.config import check_finite, check_nonneg, check_positive
 from mobrob_gym.control import PID
+from mobrob_gym.world.contact import COLUMNS, DUTY, GAIN, N_STATE, SPIN, V_BEMF, V_SUPPLY, VISC
 
 __all__ = ["DriveParams", "MotorParams", "Wheel"]
 
@@ -98,46 +101,32 @@ class Wheel:
     ``"passive"`` (rolls freely: lateral friction only), ``"caster"`` (swivels: no force, it only
     carries load). ``x, y`` [m] is the contact point in the vehicle (reference-point) frame;
     ``angle`` [rad] its heading in that frame (updated for steered wheels).
+
+    The attributes the contact solver reads or updates every substep
+    (:data:`~mobrob_gym.world.contact.COLUMNS`: impulses, spin, duty, geometry, motor
+    constants) live in one row of a float64 table: the wheel's own until a vehicle gathers its
+    wheels' rows into one table (:meth:`attach`), which
+    :func:`~mobrob_gym.world.contact.contact_substep` then updates in place. They read and
+    write as ordinary float attributes.
     """
 
     __slots__ = (
+        "_i",
+        "_s",
         "_ticks_read",
         "_ticks_speed",
         "angle",
-        "cos_a",
-        "damping",
         "driven",
-        "duty",
         "encoder_radius",
-        "gain",
         "i_max",
-        "inertia",
         "inv_i",
         "inv_m",
-        "jp",
-        "k_long",
         "kind",
-        "lim",
-        "load",
-        "m_lat",
         "name",
-        "omega",
         "pid",
-        "pl",
-        "pt",
-        "radius",
-        "rx",
-        "ry",
         "setpoint",
-        "sin_a",
-        "spin",
         "steered",
         "ticks_per_rev",
-        "torque_max",
-        "torque_per_duty",
-        "v_bemf",
-        "v_supply",
-        "visc",
         "x",
         "y",
     )
@@ -153,6 +142,8 @@ class Wheel:
     ) -> None:
         if kind not in ("driven", "passive", "caster"):
             raise ValueError(f"wheel kind must be driven/passive/caster, got {kind!r}")
+        self._s = np.zeros((1, N_STATE))  # this wheel's row of a state table (see the class doc)
+        self._i = 0
         self.name = name
         self.kind = kind
         self.driven = kind == "driven"
@@ -191,6 +182,13 @@ class Wheel:
         self.inv_i = 0.0
         self.reset()
         self.set_angle(0.0)
+
+    def attach(self, table: np.ndarray, row: int) -> None:
+        """Move this wheel's state into ``table[row]`` (a vehicle's wheel-state table) and
+        keep it there from now on."""
+        table[row] = self._s[self._i]
+        self._s = table
+        self._i = row
 
     def reset(self) -> None:
         """Zero spin, spin angle, encoder, duty, contact impulses and the speed loop."""
@@ -242,12 +240,29 @@ class Wheel:
     def speed_loop(self, target: float, dt: float, max_accel: float) -> None:
         """Control step: ramp the setpoint toward ``target`` [rad/s], run the PID on the
         encoder speed over the last interval ``dt`` [s], set the duty."""
-        t = self.ticks
+        st, i = self._s, self._i  # the state table's row, read directly (hot: every step)
+        t = math.floor(st.item(i, SPIN) * self.ticks_per_rev / TWO_PI)  # = self.ticks
         measured = (t - self._ticks_speed) * TWO_PI / (self.ticks_per_rev * dt)
         self._ticks_speed = t
         step = max_accel / self.encoder_radius * dt
         sp = self.setpoint
         sp = target if abs(target - sp) <= step else sp + math.copysign(step, target - sp)
         self.setpoint = sp
-        ff = (self.v_bemf + self.visc / self.gain) * sp / self.v_supply  # back-EMF + friction
-        self.duty = self.pid.update(sp, measured, dt, feedforward=ff)
+        back_emf_friction = st.item(i, V_BEMF) + st.item(i, VISC) / st.item(i, GAIN)
+        ff = back_emf_friction * sp / st.item(i, V_SUPPLY)  # feedforward
+        st[i, DUTY] = self.pid.update(sp, measured, dt, feedforward=ff)
+
+
+def _column(j: int, name: str) -> property:
+    def get(self: Wheel) -> float:
+        return self._s.item(self._i, j)  # a Python float: cheaper arithmetic than float64
+
+    def set(self: Wheel, value: float) -> None:
+        self._s[self._i, j] = value
+
+    return property(get, set, doc=f"``{name}``: column {j} of the wheel-state table.")
+
+
+for _j, _name in enumerate(COLUMNS):
+    setattr(Wheel, _name, _column(_j, _name))
+del _j, _name
