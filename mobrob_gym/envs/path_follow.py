@@ -21,10 +21,6 @@ from mobrob_gym.world import VehicleSpec, make_vehicle
 __all__ = ["EnvDescription", "PathFollowEnv", "describe"]
 
 
-_ORIGIN = np.zeros(3)
-_ORIGIN.flags.writeable = False
-
-
 class PathFollowEnv(gym.Env):
     """Follow a path with a wheeled robot that knows only what its localiser believes.
 
@@ -235,9 +231,9 @@ class PathFollowEnv(gym.Env):
         collision = bool(ep.world.collided)
 
         increments = vehicle.read_increments()
-        delta = vehicle.odometry.propagate(_ORIGIN, increments)
-        self._speed = float(delta[0]) / self.control_dt
-        self._yaw_rate = float(delta[2]) / self.control_dt
+        dx, dtheta = vehicle.odometry.motion_from_origin(increments)
+        self._speed = dx / self.control_dt
+        self._yaw_rate = dtheta / self.control_dt
         self._pose = pose = vehicle.pose  # the true pose, once per step
         readings = ep.sensors.read(self._t, self.control_dt, pose, vehicle.yaw_rate, ep.sensor_rng)
         self._readings = readings
@@ -319,10 +315,7 @@ class PathFollowEnv(gym.Env):
         x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
         cos_t, sin_t = math.cos(th), math.sin(th)
         k = c.n_ahead
-        s_ahead = self._ahead_offsets + track.s
-        if path.closed:
-            s_ahead %= path.length
-        pts = path.point_at(s_ahead)
+        pts = path.points_ahead(track.s, self._ahead_offsets)
         vals = self._obs_buf
         to_body_frame(pts, x, y, cos_t, sin_t, vals)  # path_ahead: the first 2 k values
         vi = path.next_vertex_index(track.s)

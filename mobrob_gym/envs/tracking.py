@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -41,15 +42,17 @@ class PathTracker:
     def update(self, pose: Any) -> float:
         """Project ``pose`` near the previous arc length; return the progress made [m]."""
         path = self.path
-        s, offset, heading = path.project(np.asarray(pose[:2], dtype=np.float64), s_hint=self.s)
-        s = float(s)
+        x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise ValueError(f"project: point ({x}, {y}) is not finite")
+        s, offset, heading = path.project_point(x, y, self.s)
         ds = s - self.s
         if path.closed:
             half = 0.5 * path.length
             ds = (ds + half) % path.length - half
         self.s = s
-        self.offset = float(offset)
-        self.heading_error = float(wrap_angle(float(heading) - float(pose[2])))
+        self.offset = offset
+        self.heading_error = wrap_angle(heading - th)
         self.progress += ds
         return ds
 

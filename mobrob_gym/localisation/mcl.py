@@ -228,6 +228,7 @@ class MonteCarloLocaliser(Localiser):
         self._gps_terms = (-0.5 * gps_inv, math.log(gps_inv) - _LOG_2PI)  # as in update
         self._compass_terms = (kappa, 0.5 * (math.log(kappa) - _LOG_2PI))
         self._fused_fixed: tuple | None = None
+        self._noise = np.empty((0, self._k))  # step()'s motion noise draws
         self._fused = (  # step() in one compiled pass (mcl_fused.py)
             self._motion is not None and self._fast_resample and not cfg.kld
             and self._scan is not None
@@ -472,8 +473,8 @@ class MonteCarloLocaliser(Localiser):
         if not self._fused:
             return super().step(increments, readings)
         sm = self.config.sensors
-        beacons = reading(readings, "beacons") if sm.use_beacons else None
-        ranges = reading(readings, "ranges")
+        beacons = getattr(readings, "beacons", None) if sm.use_beacons else None
+        ranges = getattr(readings, "ranges", None)
         if ranges is None or (beacons is not None and np.size(beacons)):
             return super().step(increments, readings)
         self._require()
@@ -481,9 +482,9 @@ class MonteCarloLocaliser(Localiser):
         if u.shape != (self._k,) or not all(map(math.isfinite, u.tolist())):
             raise increments_error(increments, self.model, self._k)
         r = self._scan.prepared(ranges)
-        gps = reading(readings, "gps") if sm.use_gps else None
+        gps = getattr(readings, "gps", None) if sm.use_gps else None
         gps_xy = _NO_GPS if gps is None else np.array(_finite_pair(gps, "readings.gps"))
-        compass = reading(readings, "compass") if sm.use_compass else None
+        compass = getattr(readings, "compass", None) if sm.use_compass else None
         cz = math.nan if compass is None else float(compass)
         if compass is not None and not math.isfinite(cz):
             raise ValueError(f"readings.compass must be finite [rad], got {compass!r}")
@@ -499,7 +500,10 @@ class MonteCarloLocaliser(Localiser):
                 n_inject = min(n_inject, n)
                 rows = self._injected_poses(n_inject)
                 index = _distinct_indexes(rng, n, n_inject)
-        z = rng.standard_normal((n, self._k))  # predict's draws
+        z = self._noise
+        if z.shape[0] != n:
+            z = self._noise = np.empty((n, self._k))
+        rng.standard_normal(out=z)  # predict's draws (into a kept buffer: 1 us cheaper)
         prior = self._uniform_for(n)[0] if resample else self._logw
         out, logw, w, mean, cov = (np.empty_like(p), np.empty(n), np.empty(n), np.empty(3),
                                    np.empty((3, 3)))  # fmt: skip

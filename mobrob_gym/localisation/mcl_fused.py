@@ -94,6 +94,7 @@ def mcl_step(
     nb = used_beam_points(r, cos_b, sin_b, max_range, bx, by) if r.shape[0] > 0 else 0
     scan_x = bx[:nb]
     scan_y = by[:nb]
+    cells = np.empty(nb, dtype=np.int64)
     has_gps = gps.shape[0] == 2
     has_compass = not math.isnan(compass)
     cz = math.cos(compass) if has_compass else 0.0
@@ -115,7 +116,7 @@ def mcl_step(
         cs[i, 1] = st
         acc = 0.0
         if nb > 0:
-            acc = beam_sum(x, y, ct, st, scan_x, scan_y, x0, y0, inv_res, nx, ny, table)
+            acc = beam_sum(x, y, ct, st, scan_x, scan_y, x0, y0, inv_res, nx, ny, table, cells)
         if has_gps:
             dx = x - gps[0]
             dy = y - gps[1]

@@ -34,6 +34,7 @@ import numpy as np
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import check_nonneg, check_positive
 from mobrob_gym.paths.path_kernels import (
+    points_ahead_on_lines_and_arcs,
     points_on_lines_and_arcs,
     project_one_on_lines_and_arcs,
 )
@@ -321,6 +322,18 @@ class Path:
         idx, u, shape = self._local(s)
         return self._points(idx, u).reshape(*shape, 2)
 
+    def points_ahead(self, s: float, offsets: np.ndarray) -> np.ndarray:
+        """``point_at(s + offsets)`` (M, 2) [m] for one arc length ``s`` [m] and ``offsets``
+        (M,) [m] (wrapped on a closed path): one compiled pass for lines and arcs."""
+        if not self._spl and type(offsets) is np.ndarray and offsets.dtype == np.float64:
+            out = np.empty((offsets.shape[0], 2))
+            points_ahead_on_lines_and_arcs(
+                float(s), offsets, self.closed, self.length, self._inner, self._s0n, self._half_k,
+                self._is_line, self._two_over_k, self._th0, self._x0, self._y0, out,
+            )  # fmt: skip
+            return out
+        return self.point_at(np.asarray(offsets, dtype=np.float64) + float(s))
+
     def heading_at(self, s: Any) -> Any:
         """Tangent heading(s) [rad] in [-pi, pi) at ``s`` [m]; float for a scalar ``s``."""
         if isinstance(s, _REAL):
@@ -408,6 +421,12 @@ class Path:
         if single:
             return float(s[0]), float(off[0]), float(head[0])
         return s, off, head
+
+    def project_point(self, x: float, y: float, s_hint: float) -> tuple[float, float, float]:
+        """:meth:`project` of one point ``(x, y)`` [m] near a finite ``s_hint`` [m] within the
+        default window: ``(s, offset, heading)`` as floats, without :meth:`project`'s argument
+        handling (the path trackers' hot path)."""
+        return self._project_one(x, y, s_hint, self.search_window)
 
     def _project_one(self, x: float, y: float, h: float, w: float) -> tuple[float, float, float]:
         """One point near ``s = h``: plain-float hot path (compiled for lines and arcs:

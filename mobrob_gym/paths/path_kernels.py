@@ -18,9 +18,13 @@ import math
 
 import numpy as np
 
-from mobrob_gym.jit import kernel
+from mobrob_gym.jit import inline_kernel, kernel
 
-__all__ = ["points_on_lines_and_arcs", "project_one_on_lines_and_arcs"]
+__all__ = [
+    "points_ahead_on_lines_and_arcs",
+    "points_on_lines_and_arcs",
+    "project_one_on_lines_and_arcs",
+]
 
 _TAU = 2.0 * math.pi
 
@@ -39,24 +43,42 @@ def points_on_lines_and_arcs(
     2``.
     """
     for i in range(s.shape[0]):
-        v = s[i]
-        if v != v:
-            out[i, 0] = math.nan
-            out[i, 1] = math.nan
-            continue
-        if closed:
-            v = v % length
-        elif v < 0.0:
-            v = 0.0
-        elif v > length:
-            v = length
-        j = np.searchsorted(inner, v, side="right")
-        u = v - s0[j]
-        half = half_k[j] * u
-        chord = u if is_line[j] else two_over_k[j] * math.sin(half)
-        ang = th0[j] + half
-        out[i, 0] = x0[j] + chord * math.cos(ang)
-        out[i, 1] = y0[j] + chord * math.sin(ang)
+        out[i, 0], out[i, 1] = _point_on(
+            s[i], closed, length, inner, s0, half_k, is_line, two_over_k, th0, x0, y0
+        )
+
+
+@kernel
+def points_ahead_on_lines_and_arcs(
+    s_now, offsets, closed, length, inner, s0, half_k, is_line, two_over_k, th0, x0, y0, out
+):  # pragma: no cover - compiled
+    """:func:`points_on_lines_and_arcs` at the arc lengths ``s_now + offsets`` (M,) [m]."""
+    for i in range(offsets.shape[0]):
+        out[i, 0], out[i, 1] = _point_on(
+            s_now + offsets[i], closed, length, inner, s0, half_k, is_line, two_over_k, th0,
+            x0, y0,
+        )  # fmt: skip
+
+
+@inline_kernel
+def _point_on(
+    v, closed, length, inner, s0, half_k, is_line, two_over_k, th0, x0, y0
+):  # pragma: no cover - compiled
+    """One point of :func:`points_on_lines_and_arcs`."""
+    if v != v:
+        return math.nan, math.nan
+    if closed:
+        v = v % length
+    elif v < 0.0:
+        v = 0.0
+    elif v > length:
+        v = length
+    j = np.searchsorted(inner, v, side="right")
+    u = v - s0[j]
+    half = half_k[j] * u
+    chord = u if is_line[j] else two_over_k[j] * math.sin(half)
+    ang = th0[j] + half
+    return x0[j] + chord * math.cos(ang), y0[j] + chord * math.sin(ang)
 
 
 @kernel

@@ -153,6 +153,15 @@ def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no 
 
 
 @kernel
+def origin_motion(a, b, c, model, c0, c1):  # pragma: no cover - compiled
+    """:func:`move_poses` of the pose ``(0, 0, 0)`` by the increments ``(a, b[, c])``: its
+    x [m] and heading [rad] (the same arithmetic, so the same floats)."""
+    d_forward, d_theta = increment_motion(model, a, b, c, c0, c1)
+    th = 0.0 + d_theta
+    return 0.0 + d_forward * math.cos(th), (th + _PI) % _TWO_PI - _PI
+
+
+@kernel
 def advance_poses(p, d_forward, d_theta, out):  # pragma: no cover - compiled
     """:func:`_advance` for ``p`` (N, 3) and increments (N,), into ``out`` (N, 3)."""
     for i in range(p.shape[0]):
@@ -299,6 +308,19 @@ class OdometryModel:
                 move_poses(np.ascontiguousarray(p), np.ascontiguousarray(inc), *motion, out)
                 return out
         return self._step(poses, *(inc[..., j] for j in range(k)))
+
+    def motion_from_origin(self, increments: np.ndarray) -> tuple[float, float]:
+        """``(dx [m], dtheta [rad])``: ``propagate(zeros(3), increments)``'s x and heading
+        as floats, the forward displacement and the turn of one control step (compiled for
+        the stock models; the same numbers bit for bit)."""
+        motion = self.compiled_motion()
+        inc = increments
+        k = len(self.increment_names)
+        if motion is not None and type(inc) is np.ndarray and inc.shape == (k,):
+            c = inc[2] if k > 2 else 0.0
+            return origin_motion(float(inc[0]), float(inc[1]), float(c), *motion)
+        delta = self.propagate(np.zeros(3), increments)
+        return float(delta[0]), float(delta[2])
 
     def _step(self, poses: np.ndarray, *columns: np.ndarray) -> np.ndarray:
         raise NotImplementedError

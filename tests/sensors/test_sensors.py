@@ -172,3 +172,16 @@ def test_noise_scale_and_perturbed():
         SensorsConfig(noise_scale=-1.0)
     with pytest.raises(ValueError, match="unknown config key"):
         from_mapping(SensorsConfig, {"use_gsp": True})
+
+
+def test_compass_noise_is_the_generators_normal_draw() -> None:
+    """The compass draws ``std * standard_normal()``: numpy's ``normal(0, std)`` exactly."""
+    import math
+
+    from mobrob_gym.sensors.inertial import Compass, CompassConfig
+
+    compass = Compass(CompassConfig(std=0.05, bias=0.01))
+    a, b = np.random.default_rng(3), np.random.default_rng(3)
+    for theta in np.linspace(-3.0, 3.0, 25):
+        want = theta + 0.01 + b.normal(0.0, 0.05)
+        assert compass.read(float(theta), a) == (want + math.pi) % (2 * math.pi) - math.pi

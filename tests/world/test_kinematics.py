@@ -245,3 +245,20 @@ def test_subclassed_models_keep_their_own_motion() -> None:
     assert DiffDriveOdometry(0.3).compiled_motion() is not None
     p, u = np.zeros((4, 3)), np.full((4, 2), 0.1)
     assert np.allclose(Skids(0.3).propagate(p, u)[:, 0], 0.09)  # its own _step, not the kernel
+
+
+@pytest.mark.parametrize("model", STOCK_MODELS, ids=repr)
+def test_motion_from_origin_is_propagate_from_zero(model) -> None:
+    """The env's speed and yaw rate: ``propagate(zeros(3), u)``'s x and heading, bit for bit
+    (the same compiled motion); a subclassed model goes through its own ``propagate``."""
+    rng = np.random.default_rng(9)
+    for u in [*rng.normal(0.0, 0.05, (20, model.n_increments)), np.zeros(model.n_increments)]:
+        full = model.propagate(np.zeros(3), u)
+        assert model.motion_from_origin(u) == (full[0], full[2])
+        assert all(type(v) is float for v in model.motion_from_origin(u))
+
+    class Skids(DiffDriveOdometry):
+        def _step(self, poses, d_right, d_left):
+            return super()._step(poses, 0.9 * d_right, 0.9 * d_left)
+
+    assert Skids(0.3).motion_from_origin(np.array([0.1, 0.1]))[0] == pytest.approx(0.09)
