@@ -222,7 +222,7 @@ class PathFollowEnv(gym.Env):
         a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
         ep = self._episode
         vehicle = ep.world.vehicle
-        vehicle.set_command(*vehicle.command_from_action((a0, a1)))
+        vehicle.apply_action(a0, a1)  # = set_command(*command_from_action(...)), a0/a1 checked
         ep.world.step_control(self.config.substeps)
         self._t += self.control_dt
         self._steps += 1

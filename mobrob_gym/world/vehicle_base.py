@@ -48,6 +48,7 @@ try:  # Direct chipmunk calls: ~1.3 us per substep cheaper than pymunk's Body pr
     from pymunk._chipmunk_cffi import lib as _cp
 
     _get_angle = _cp.cpBodyGetAngle
+    _get_pos = _cp.cpBodyGetPosition
     _get_ang_vel = _cp.cpBodyGetAngularVelocity
     _get_vel = _cp.cpBodyGetVelocity
     _set_force = _cp.cpBodySetForce
@@ -69,6 +70,9 @@ except (ImportError, AttributeError):  # pragma: no cover - a pymunk without the
 
     def _get_vel(b):
         return b.velocity
+
+    def _get_pos(b):
+        return b.position
 
     def _set_force(b, f):
         b.force = f
@@ -215,6 +219,14 @@ class Vehicle:
         a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
         return a0 * self.spec.max_speed, a1 * self.spec.max_turn
 
+    def apply_action(self, a0: float, a1: float) -> None:
+        """``set_command(*command_from_action((a0, a1)))`` for an action already checked
+        finite and clipped into [-1, 1] (the env's hot path: no second check)."""
+        self.v_command = a0 * self.spec.max_speed
+        self.turn_command = a1 * self.spec.max_turn
+        if self._steer_rate > 0.0:
+            self.steer_target = self.turn_command
+
     def set_command(self, v: float, turn: float) -> None:
         """Command forward speed ``v`` [m/s] and ``turn`` (yaw rate [rad/s] for differential,
         steering angle [rad] otherwise); both are clamped to the spec's limits."""
@@ -310,10 +322,11 @@ class Vehicle:
     @property
     def pose(self) -> np.ndarray:
         """True pose (x [m], y [m], theta [rad]) of the reference point."""
-        x, y = self.body.position
-        a = self.body.angle
+        ptr = _handle(self.body)
+        pos = _get_pos(ptr)
+        a = _get_angle(ptr)
         cx = self.cog_x
-        return np.array([x - math.cos(a) * cx, y - math.sin(a) * cx, wrap_angle(a)])
+        return np.array([pos.x - math.cos(a) * cx, pos.y - math.sin(a) * cx, wrap_angle(a)])
 
     def place(self, x: float, y: float, theta: float) -> None:
         """Put the reference point at (x, y) [m] with heading theta [rad] (body only)."""
