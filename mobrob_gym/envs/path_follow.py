@@ -14,11 +14,14 @@ from mobrob_gym.angles import wrap_angle
 from mobrob_gym.envs.env_config import EnvConfig, expand_shortcuts, make_env_config
 from mobrob_gym.envs.episode import EpisodeSetup, build_episode
 from mobrob_gym.envs.observation import ObservationLayout, to_body_frame
+from mobrob_gym.envs.observation_kernel import observe_lines_and_arcs
 from mobrob_gym.envs.reward import compute_reward
 from mobrob_gym.envs.tracking import PathTracker
 from mobrob_gym.world import VehicleSpec, make_vehicle
 
 __all__ = ["EnvDescription", "PathFollowEnv", "describe"]
+
+_NO_RANGES = np.zeros(0)  # observe_lines_and_arcs' ranges without the scan field
 
 
 class PathFollowEnv(gym.Env):
@@ -136,6 +139,8 @@ class PathFollowEnv(gym.Env):
         c = cfg.observation
         self._ahead_offsets = c.spacing * np.arange(1, c.n_ahead + 1)
         self._obs_buf = np.zeros(self.observation_layout.size)  # physical values, layout order
+        self._obs_buf_scan = 2 * c.n_ahead + 15  # where the scan field starts
+        self._obs_fixed: tuple | None = None  # observe_lines_and_arcs' episode arguments
         self._renderer = None
         self._cache: dict[Any, Any] = {}
         self._trails: tuple[list, list] = ([], [])  # true and estimated positions, rendering
@@ -196,6 +201,7 @@ class PathFollowEnv(gym.Env):
         self._estimate = ep.localiser.estimate()
         self._readings = readings
         self._est_track.update(self._estimate.pose)
+        self._obs_fixed = self._observation_tables(ep.path)
         obs = self._observation()
         info = self._info(collision=False, success=False, lost=False, terms={})
         self._trails = ([], [])
@@ -299,17 +305,44 @@ class PathFollowEnv(gym.Env):
         )
         self._kidnapped = True
 
+    def _observation_tables(self, path: Any) -> tuple | None:
+        """The arguments of :func:`~mobrob_gym.envs.observation_kernel.observe_lines_and_arcs`
+        that hold for the episode (None for a path with splines: the Python builds it)."""
+        if path.point_tables is None:
+            return None
+        layout = self.observation_layout
+        end_heading = float(path.heading_at(path.length))
+        episode = (self._ahead_offsets, path.vertex_s, path.vertices, end_heading)
+        return (*episode, *path.point_tables, layout.inv_scale, layout.low, layout.high,
+                self._obs_buf)  # fmt: skip
+
     def _observation(self) -> np.ndarray | dict[str, np.ndarray]:
         """Build the observation from the estimate, the encoders and the previous action only.
 
         Fills one preallocated float64 vector of physical values in layout order, then
-        scales and clips it (``layout.encode``).
+        scales and clips it (``layout.encode``). On paths of lines and arcs the same in one
+        compiled pass (:mod:`~mobrob_gym.envs.observation_kernel`, the same vector).
         """
         ep = self._episode
         layout = self.observation_layout
         c = self.config.observation
         est = self._estimate
         track = self._est_track
+        if self._obs_fixed is not None:
+            pose, cov = est.pose, est.cov
+            ranges = _NO_RANGES
+            if c.include_scan:
+                ranges = self._readings.ranges
+                if ranges is None:
+                    ranges = np.zeros(layout.size - self._obs_buf_scan)
+            obs = np.empty(layout.size, dtype=np.float32)
+            observe_lines_and_arcs(
+                float(pose[0]), float(pose[1]), float(pose[2]), cov, est.ess_fraction, track.s,
+                track.offset, track.heading_error, track.progress, self._speed, self._yaw_rate,
+                ep.world.vehicle.steering_angle, *self._prev_action, ranges, *self._obs_fixed,
+                obs,
+            )  # fmt: skip
+            return layout.to_dict_obs(obs) if c.mode == "dict" else obs
         path = ep.path
         pose = est.pose
         x, y, th = float(pose[0]), float(pose[1]), float(pose[2])

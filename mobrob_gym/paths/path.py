@@ -122,6 +122,12 @@ class Path:
         self._build_vertices()
         for a in (self.segment_starts, self._lens, self.vertices, self.vertex_s):
             a.flags.writeable = False
+        # The compiled point evaluation's arguments after ``s`` (lines and arcs only, else
+        # None): ``closed, length`` and the per-segment tables of points_on_lines_and_arcs.
+        self.point_tables = None if self._spl else (
+            self.closed, self.length, self._inner, self._s0n, self._half_k, self._is_line,
+            self._two_over_k, self._th0, self._x0, self._y0,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ construction
     def _build_arrays(self) -> None:
@@ -325,12 +331,10 @@ class Path:
     def points_ahead(self, s: float, offsets: np.ndarray) -> np.ndarray:
         """``point_at(s + offsets)`` (M, 2) [m] for one arc length ``s`` [m] and ``offsets``
         (M,) [m] (wrapped on a closed path): one compiled pass for lines and arcs."""
-        if not self._spl and type(offsets) is np.ndarray and offsets.dtype == np.float64:
+        tables = self.point_tables
+        if tables is not None and type(offsets) is np.ndarray and offsets.dtype == np.float64:
             out = np.empty((offsets.shape[0], 2))
-            points_ahead_on_lines_and_arcs(
-                float(s), offsets, self.closed, self.length, self._inner, self._s0n, self._half_k,
-                self._is_line, self._two_over_k, self._th0, self._x0, self._y0, out,
-            )  # fmt: skip
+            points_ahead_on_lines_and_arcs(float(s), offsets, *tables, out)
             return out
         return self.point_at(np.asarray(offsets, dtype=np.float64) + float(s))
 
