@@ -9,6 +9,8 @@ linearised error model (the EKF's predict step without corrections)::
 with ``F = df/dpose``, ``G = df/du`` (``linearise.py``) and ``sigma_u`` the motion-noise std
 of each increment (distance kind: ``a_rel |d| + a_abs`` [m], angle kind: ``a_angle`` [rad]).
 Wheel slip and collisions are not in the model, so the true error can exceed this covariance.
+For the stock odometry models with the closed-form ``F`` the predict runs compiled
+(:func:`~mobrob_gym.localisation.gaussian_kernels.predict_gaussian`, equal to rounding).
 
 Global mode (no known start) starts at the centre of the map's bounds with the std of a uniform
 distribution over them (``width / sqrt(12)``, heading ``pi / sqrt(3)``): it never converges.
@@ -33,6 +35,7 @@ from mobrob_gym.localisation.base import (
     kind_masks,
 )
 from mobrob_gym.localisation.config import MotionNoiseConfig, OdometryConfig
+from mobrob_gym.localisation.gaussian_kernels import predict_gaussian
 from mobrob_gym.localisation.linearise import propagate_jacobians
 
 __all__ = ["DeadReckoning"]
@@ -57,6 +60,11 @@ class DeadReckoning(Localiser):
         self._distance_mask, _ = kind_masks(odometry_model)
         self._analytic = True
         self._fd_step = 1e-6
+        n = cfg.motion_noise
+        self._rel = np.where(self._distance_mask, n.a_rel, 0.0)  # std = rel |u| + abs
+        self._abs = np.where(self._distance_mask, n.a_abs, n.a_angle)
+        compiled = getattr(odometry_model, "compiled_motion", None)
+        self._motion = compiled() if compiled is not None else None  # stock models
         self.x: np.ndarray | None = None
         self.P: np.ndarray | None = None
 
@@ -89,6 +97,12 @@ class DeadReckoning(Localiser):
         u = np.asarray(increments, dtype=np.float64).reshape(-1)
         if u.size != self._distance_mask.size or not np.all(np.isfinite(u)):
             raise increments_error(increments, self.model, self._distance_mask.size)
+        if self._motion is not None and self._analytic:  # one compiled pass, the same model
+            x, p = np.empty(3), np.empty((3, 3))
+            predict_gaussian(self.x, self.P, u, self._rel, self._abs, *self._motion,
+                             self._fd_step, x, p)  # fmt: skip
+            self.x, self.P = x, p
+            return
         n = self._noise
         std = increment_std(u, self._distance_mask, n.a_rel, n.a_abs, n.a_angle)
         x, f, g = propagate_jacobians(

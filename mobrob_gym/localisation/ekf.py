@@ -17,6 +17,10 @@ Correct, for each measurement group present in the readings::
   association by the landmark index; predicted ``r = |l - p|``, ``b = wrap(atan2(dy, dx) -
   theta)``; all sightings are stacked into one update (bearing innovations wrapped).
 
+The GPS and compass updates (``H`` a row selection) run compiled
+(:func:`~mobrob_gym.localisation.gaussian_kernels.correct_direct`, equal to the numpy
+``_correct`` to rounding); the beacons' stacked update is numpy.
+
 Gating (``gate_chi2 > 0``): a measurement (GPS fix, compass reading, single sighting) whose
 Mahalanobis distance ``nu^T S^-1 nu`` exceeds ``gate_chi2`` is dropped. Global mode starts
 from a wide Gaussian over the map (as dead reckoning does); absolute sensors pull it in.
@@ -32,8 +36,11 @@ from mobrob_gym.angles import wrap_angle
 from mobrob_gym.localisation.base import reading
 from mobrob_gym.localisation.config import EkfConfig, OdometryConfig
 from mobrob_gym.localisation.dead_reckoning import DeadReckoning
+from mobrob_gym.localisation.gaussian_kernels import correct_direct
 
 __all__ = ["ExtendedKalmanFilter"]
+
+_XY, _HEADING = np.array([0, 1]), np.array([2])  # the state components GPS and compass see
 
 
 class ExtendedKalmanFilter(DeadReckoning):
@@ -73,6 +80,18 @@ class ExtendedKalmanFilter(DeadReckoning):
         p = i_kh @ p @ i_kh.T + k @ r @ k.T
         self.P = 0.5 * (p + p.T)
 
+    def _correct_direct(self, idx: np.ndarray, nu: np.ndarray, var: float) -> None:
+        """The gated update by a measurement of the components ``idx`` (GPS: x, y; compass:
+        the heading) with innovation ``nu`` and noise variance ``var`` each: compiled
+        (:func:`~mobrob_gym.localisation.gaussian_kernels.correct_direct`; the numpy
+        :meth:`_gate` and :meth:`_correct` with ``H`` the row selection, to rounding)."""
+        x, p = np.empty(3), np.empty((3, 3))
+        r = np.full(idx.shape[0], float(var))
+        if correct_direct(self.x, self.P, idx, nu, r, float(self.config.gate_chi2), x, p):
+            self.x, self.P = x, p
+        else:
+            self.n_rejected += 1
+
     def _gate(self, h: np.ndarray, nu: np.ndarray, r: np.ndarray) -> bool:
         gate = self.config.gate_chi2
         if gate <= 0.0:
@@ -89,18 +108,11 @@ class ExtendedKalmanFilter(DeadReckoning):
         gps = reading(readings, "gps") if sm.use_gps else None
         if gps is not None:
             z = np.asarray(gps, dtype=np.float64).reshape(2)
-            h = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-            nu = z - self.x[:2]
-            r = np.eye(2) * sm.gps_std**2
-            if self._gate(h, nu, r):
-                self._correct(h, nu, r)
+            self._correct_direct(_XY, z - self.x[:2], sm.gps_std**2)
         compass = reading(readings, "compass") if sm.use_compass else None
         if compass is not None:
-            h = np.array([[0.0, 0.0, 1.0]])
             nu = np.array([wrap_angle(float(compass) - self.x[2])])
-            r = np.array([[sm.compass_std**2]])
-            if self._gate(h, nu, r):
-                self._correct(h, nu, r)
+            self._correct_direct(_HEADING, nu, sm.compass_std**2)
         beacons = reading(readings, "beacons") if sm.use_beacons else None
         if beacons is not None and np.size(beacons):
             self._correct_beacons(np.asarray(beacons, dtype=np.float64).reshape(-1, 3))
