@@ -81,7 +81,7 @@ def beam_sum(x, y, c, s, bx, by, x0, y0, inv_res, nx, ny, table, cells):  # prag
         cells[b] = int(gy) * nx + int(gx)
     acc = 0.0
     for b in range(nb):
-        acc += table[cells[b]]
+        acc += np.float64(table[cells[b]])  # float64 sums, also without the JIT
     return acc
 
 
