@@ -163,12 +163,16 @@ def random_track(
     centre = (0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]))
     half = (0.5 * (box[2] - box[0]), 0.5 * (box[3] - box[1]))
 
-    def far_enough(seg: Segment, s_start: float) -> bool:
-        if clear <= 0.0:
-            return True
+    def seg_samples(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
+        """The points every ``spacing`` along ``seg`` (its start excluded) and their local
+        arc lengths: tested against the track so far, kept when ``seg`` is accepted."""
         m = max(1, math.ceil(seg.length / spacing))
         u = seg.length * np.arange(1, m + 1) / m
-        pts, s_new = seg.point_at(u), s_start + u
+        return seg.point_at(u), u
+
+    def far_enough(pts: np.ndarray, s_new: np.ndarray) -> bool:
+        if clear <= 0.0:
+            return True
         if joined[0] is None:  # the samples changed since the last test: join them again
             joined[:] = np.concatenate(samples), np.concatenate(sample_s)
         old, s_old = joined
@@ -200,14 +204,15 @@ def random_track(
             turn = rng.uniform(*turns) * (1.0 if rng.random() < p_left else -1.0)
             turn = math.copysign(min(abs(turn), remaining / radius), turn)
             seg = ArcSegment.trusted_from_start(x, y, h, radius, turn)
-        if _inside(seg, box) and far_enough(seg, total):
+        inside = _inside(seg, box)
+        if inside:
+            pts, u = seg_samples(seg)
+        if inside and far_enough(pts, total + u):
             states.append((x, y, h, total, len(samples)))
             segs.append(seg)
             x, y = (float(v) for v in seg.end)
             h = seg.end_heading
-            m = max(1, math.ceil(seg.length / spacing))
-            u = seg.length * np.arange(1, m + 1) / m
-            samples.append(seg.point_at(u))
+            samples.append(pts)
             sample_s.append(total + u)
             joined[0] = None
             total += seg.length
