@@ -5,7 +5,8 @@ is inside a callback that C code runs and whose exceptions it ignores (a cffi ``
 finaliser, such as the one pymunk runs when an old world's body is garbage collected during an
 evaluation's resets), the exception is printed as "Exception ignored" and lost, and training
 would go on. :class:`InterruptWatch` remembers every SIGINT, and :class:`RaiseOnInterrupt`
-raises it again at the next env step, so `mobrob train` always stops and saves.
+raises it again at the next training step (after an evaluation in progress has finished), so
+`mobrob train` always stops and saves.
 """
 
 from __future__ import annotations
@@ -56,8 +57,8 @@ class InterruptWatch:
 
 
 class RaiseOnInterrupt(BaseCallback):
-    """Raises ``KeyboardInterrupt`` at the next step once ``watch`` saw a SIGINT (in case the
-    first one was swallowed; see the module docstring)."""
+    """Raises ``KeyboardInterrupt`` at the next training step once ``watch`` saw a SIGINT (in
+    case the first one was swallowed; see the module docstring)."""
 
     def __init__(self, watch: InterruptWatch) -> None:
         super().__init__()

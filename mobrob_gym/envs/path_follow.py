@@ -332,9 +332,12 @@ class PathFollowEnv(gym.Env):
             pose, cov = est.pose, est.cov
             ranges = _NO_RANGES
             if c.include_scan:
+                n_scan = layout.size - self._obs_buf_scan
                 ranges = self._readings.ranges
                 if ranges is None:
-                    ranges = np.zeros(layout.size - self._obs_buf_scan)
+                    ranges = np.zeros(n_scan)
+                elif ranges.shape != (n_scan,):  # the kernel does not check bounds
+                    raise ValueError(f"scan has shape {ranges.shape}, the layout ({n_scan},)")
             obs = np.empty(layout.size, dtype=np.float32)
             observe_lines_and_arcs(
                 float(pose[0]), float(pose[1]), float(pose[2]), cov, est.ess_fraction, track.s,

@@ -40,7 +40,8 @@ class PathTracker:
         self.progress = float(progress)
 
     def update(self, pose: Any) -> float:
-        """Project ``pose`` near the previous arc length; return the progress made [m]."""
+        """Project ``pose`` near the previous arc length; return the progress made [m]. A
+        non-finite position raises ``ValueError``."""
         path = self.path
         x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
         if not (math.isfinite(x) and math.isfinite(y)):

@@ -12,7 +12,9 @@
   ``cluster_heading`` [rad]) it is unimodal and the pose is the weighted mean; otherwise the
   pose is the weighted mean of the heaviest cluster, so a multimodal belief still gives a pose
   on one of its modes (not between them). The covariance is always the weighted second moment
-  of ALL particles about the returned pose, so it stays honest about the other modes.
+  of ALL particles about the returned pose, so it stays honest about the other modes. A
+  non-finite mean or covariance (a NaN particle) is returned as it is (the localiser then
+  reports the estimate invalid).
 """
 
 from __future__ import annotations
@@ -94,6 +96,8 @@ def summarise(
     """``(pose, cov, multimodal)`` by the rule in the module docstring."""
     w = np.asarray(weights, dtype=np.float64)
     mean, cov = weighted_pose_stats(particles, w)
+    if not (np.isfinite(mean).all() and np.isfinite(cov).all()):
+        return mean, cov, False  # a non-finite particle or weight: no cluster to look for
     a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
     major_var = 0.5 * (a + c) + math.sqrt(0.25 * (a - c) ** 2 + b * b)  # larger eigenvalue
     if major_var <= cluster_radius**2 and cov[2, 2] <= cluster_heading**2:

@@ -59,6 +59,8 @@ class ExtendedKalmanFilter(DeadReckoning):
         lm = None if map is None else getattr(map, "landmarks", None)
         self._landmarks = np.zeros((0, 2)) if lm is None else np.asarray(lm, float).reshape(-1, 2)
         self.n_rejected = 0  # measurements dropped by the gate since reset
+        self._direct = all(getattr(type(self), m) is getattr(ExtendedKalmanFilter, m)
+                           for m in ("_gate", "_correct"))  # fmt: skip  # compiled updates
 
     def reset(
         self,
@@ -84,7 +86,13 @@ class ExtendedKalmanFilter(DeadReckoning):
         """The gated update by a measurement of the components ``idx`` (GPS: x, y; compass:
         the heading) with innovation ``nu`` and noise variance ``var`` each: compiled
         (:func:`~mobrob_gym.localisation.gaussian_kernels.correct_direct`; the numpy
-        :meth:`_gate` and :meth:`_correct` with ``H`` the row selection, to rounding)."""
+        :meth:`_gate` and :meth:`_correct` with ``H`` the row selection, to rounding; those
+        two themselves when a subclass overrides either)."""
+        if not self._direct:  # a subclass's own gate or correction
+            h, r_mat = np.eye(3)[idx], np.eye(idx.shape[0]) * var
+            if self._gate(h, nu, r_mat):
+                self._correct(h, nu, r_mat)
+            return
         x, p = np.empty(3), np.empty((3, 3))
         r = np.full(idx.shape[0], float(var))
         if correct_direct(self.x, self.P, idx, nu, r, float(self.config.gate_chi2), x, p):

@@ -229,9 +229,11 @@ class MonteCarloLocaliser(Localiser):
         self._compass_terms = (kappa, 0.5 * (math.log(kappa) - _LOG_2PI))
         self._fused_fixed: tuple | None = None
         self._noise = np.empty((0, self._k))  # step()'s motion noise draws
+        own = all(getattr(type(self), m) is getattr(MonteCarloLocaliser, m)
+                  for m in ("predict", "update", "estimate", "resample_if_due"))  # fmt: skip
         self._fused = (  # step() in one compiled pass (mcl_fused.py)
             self._motion is not None and self._fast_resample and not cfg.kld
-            and self._scan is not None
+            and self._scan is not None and own
         )  # fmt: skip
 
     # -- state ------------------------------------------------------------------------------
@@ -466,17 +468,19 @@ class MonteCarloLocaliser(Localiser):
         """:meth:`predict`, :meth:`update`, :meth:`estimate` in one compiled pass
         (:mod:`~mobrob_gym.localisation.mcl_fused`: the same random draws in the same order,
         the same results to rounding) when the filter allows it: a stock odometry model, the
-        systematic resampler, no KLD, a scan model, and this step a scan and no beacon
-        sighting; else the three methods. Bad input raises before the belief changes. The
+        systematic resampler, no KLD, a scan model, none of the three methods overridden by a
+        subclass, and this step a scan and no beacon sighting; else the three methods. On the
+        compiled path bad input raises before the belief or the generator changes (the three
+        methods check the readings in ``update``, after ``predict`` moved the particles). The
         returned estimate's arrays are read-only (the filter keeps them for :meth:`estimate`,
         which returns copies)."""
         if not self._fused:
-            return super().step(increments, readings)
+            return _frozen(super().step(increments, readings))
         sm = self.config.sensors
         beacons = getattr(readings, "beacons", None) if sm.use_beacons else None
         ranges = getattr(readings, "ranges", None)
         if ranges is None or (beacons is not None and np.size(beacons)):
-            return super().step(increments, readings)
+            return _frozen(super().step(increments, readings))
         self._require()
         u = np.asarray(increments, dtype=np.float64)
         if u.shape != (self._k,) or not all(map(math.isfinite, u.tolist())):
@@ -521,7 +525,7 @@ class MonteCarloLocaliser(Localiser):
         else:
             self._p, self._estimate = out, None
         if status == STATUS_NO_TERMS:  # update had nothing to weigh with
-            return self.estimate()
+            return _frozen(self.estimate())
         terms = n_used + (gps is not None) + (compass is not None)
         return self._after_fused(prior, fixed[_LL], logw, w, mean, cov, log_total, ess, status,
                                  terms)  # fmt: skip
@@ -549,7 +553,7 @@ class MonteCarloLocaliser(Localiser):
         if not math.isfinite(log_total):  # as _normalise: uniform and degenerate
             self._set(self._p)
             self._degenerate = True
-            return self.estimate()
+            return _frozen(self.estimate())
         n = self._p.shape[0]
         self._logw, self._w, self._ess, self._degenerate = logw, w, float(ess), False
         log_avg: float | None = float(log_total)
@@ -561,7 +565,7 @@ class MonteCarloLocaliser(Localiser):
         if log_avg is not None:
             self._track_likelihood(log_avg / terms)
         if status != STATUS_UNIMODAL:
-            return self.estimate()
+            return _frozen(self.estimate())
         mean.flags.writeable = cov.flags.writeable = False
         self._estimate = est = Estimate(mean, cov, self._ess / n, True)
         return est
@@ -658,6 +662,12 @@ class MonteCarloLocaliser(Localiser):
             return self._map_bounds
         lo, hi = self._p[:, :2].min(axis=0), self._p[:, :2].max(axis=0)
         return (float(lo[0]), float(lo[1]), float(hi[0]) + 1e-9, float(hi[1]) + 1e-9)
+
+
+def _frozen(est: Estimate) -> Estimate:
+    """``est`` with read-only arrays (what :meth:`MonteCarloLocaliser.step` returns)."""
+    est.pose.flags.writeable = est.cov.flags.writeable = False
+    return est
 
 
 def _distinct_indexes(rng: np.random.Generator, n: int, k: int) -> np.ndarray:

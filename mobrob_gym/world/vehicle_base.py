@@ -274,7 +274,7 @@ class Vehicle:
             self._steer_substep(dt)
         if mu.__class__ is float:
             mu_rows = _NO_MU
-        elif isinstance(mu, int):
+        elif np.ndim(mu) == 0:  # an int or a numpy scalar
             mu, mu_rows = float(mu), _NO_MU
         else:  # one value per wheel, in the order of ``wheels``: to the table's rows
             per_wheel = np.asarray(mu, dtype=np.float64).reshape(-1)

@@ -91,3 +91,19 @@ def test_the_filters_take_the_compiled_path_only_where_it_applies() -> None:
         loc.reset(np.zeros(3), np.full(3, 0.01))
         loc.predict(np.array([0.1, 0.12]))
     np.testing.assert_allclose(numeric.P, analytic.P, rtol=1e-6, atol=1e-12)
+
+
+def test_an_ekf_subclass_with_its_own_correction_keeps_it() -> None:
+    calls = []
+
+    class Logged(ExtendedKalmanFilter):
+        def _correct(self, h, nu, r):
+            calls.append(h.shape)
+            super()._correct(h, nu, r)
+
+    from mobrob_gym.sensors import SensorReadings
+
+    ekf = Logged(DiffDriveOdometry(0.3))
+    ekf.reset(np.zeros(3), np.full(3, 0.1))
+    ekf.update(SensorReadings(None, np.array([0.1, 0.0]), 0.05, None, None, np.zeros(3), 0.0))
+    assert calls == [(2, 3), (1, 3)]

@@ -70,10 +70,15 @@ def test_step_equals_the_three_methods_to_rounding(
         assert ef.ess_fraction == pytest.approx(em.ess_fraction, rel=1e-9)
         assert fused.last_temper == pytest.approx(modular.last_temper, rel=1e-6)
         tempered += fused.last_temper < 1.0
-        assert (fused.n_resamples, fused.total_injected) == (
+        assert (fused.n_resamples, fused.total_injected, fused.last_injected) == (
             modular.n_resamples,
             modular.total_injected,
+            modular.last_injected,
         )
+        for slow_fast in ("_log_slow", "_log_fast"):
+            want = getattr(modular, slow_fast)
+            assert want is not None and getattr(fused, slow_fast) == pytest.approx(want, rel=1e-9)
+        assert fused._degenerate == modular._degenerate
         assert fused.rng.bit_generator.state == modular.rng.bit_generator.state  # same draws
     assert fused.n_resamples > 5
     if kidnap_at is not None:
@@ -152,3 +157,34 @@ def test_bad_readings_raise_before_the_belief_or_the_generator_changes(
         np.testing.assert_array_equal(fused.particles, before[0])
         np.testing.assert_array_equal(fused.weights, before[1])
         assert fused.rng.bit_generator.state == before[2]
+
+
+def test_a_non_finite_particle_gives_an_invalid_estimate_on_both_paths(
+    room, scanner, diff_model
+) -> None:
+    fused, modular = _pair(room, scanner, diff_model)
+    p = fused.particles.copy()
+    p[3] = np.nan
+    for loc in (fused, modular):
+        loc.load_belief(p)
+    u, readings = _inputs(room, scanner, diff_model, 1)[0]
+    ef, em = fused.step(u, readings), _modular(modular, u, readings)
+    assert not ef.valid and not em.valid
+
+
+def test_a_subclass_overriding_a_phase_keeps_its_override(room, scanner, diff_model) -> None:
+    from mobrob_gym.localisation.mcl import MonteCarloLocaliser
+
+    calls = []
+
+    class Counting(MonteCarloLocaliser):
+        def update(self, readings):
+            calls.append(1)
+            super().update(readings)
+
+    loc = Counting(diff_model, room, scanner, MclConfig(), np.random.default_rng(0))
+    loc.reset((1.0, 1.0, 0.0), (0.1, 0.1, 0.05))
+    assert not loc._fused
+    u, readings = _inputs(room, scanner, diff_model, 1)[0]
+    est = loc.step(u, readings)
+    assert calls == [1] and not est.pose.flags.writeable

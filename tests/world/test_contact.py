@@ -167,3 +167,41 @@ def test_the_column_indexes_follow_the_column_names() -> None:
 
     for j, name in enumerate(contact.COLUMNS):
         assert getattr(contact, name.upper()) == j
+
+
+def test_apply_forces_maps_per_wheel_friction_to_the_table_rows() -> None:
+    """A vehicle whose wheels are listed caster, driven, passive, driven (table rows: driven,
+    driven, passive, caster): ``apply_forces`` with one friction per wheel, end to end, equals
+    the Python solver on the same wheel objects; a numpy scalar is one friction for all."""
+    from mobrob_gym.world.vehicle_base import Vehicle
+    from mobrob_gym.world.vehicles import DifferentialParams
+    from mobrob_gym.world.wheels import Wheel
+
+    p = DifferentialParams()
+    d, half = p.drive, 0.5 * p.wheel_base
+    base = make_vehicle("differential")
+    wheels = [Wheel("caster", "caster", p.caster_x, 0.0, d), Wheel("left", "driven", 0.0, half, d),
+              Wheel("skid", "passive", 0.5 * p.caster_x, 0.0, d),
+              Wheel("right", "driven", 0.0, -half, d)]  # fmt: skip
+    veh = Vehicle(base.spec, p, wheels, base.odometry, p.mass, p.cog_x, d)
+    assert veh._wheel_rows.tolist() == [3, 0, 2, 1]
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        for w in veh._driven:
+            w.omega, w.duty = rng.uniform(-20, 20), rng.uniform(-1, 1)
+        for w in veh._driven + veh._passive:
+            w.pl, w.pt = rng.normal(0.0, 0.01, 2)
+        veh.body.velocity = tuple(rng.normal(0.0, 0.5, 2))
+        veh.body.angular_velocity = float(rng.normal(0.0, 1.0))
+        veh.body.angle = float(rng.uniform(-3, 3))
+        mu = [float(v) for v in rng.uniform(0.05, 1.0, 4)]
+        clone = pickle.loads(pickle.dumps(veh))
+        body = clone.body
+        want = _reference_substep(clone, 0.02, mu, body.angle, body.angular_velocity,
+                                  body.velocity.x, body.velocity.y)  # fmt: skip
+        veh.apply_forces(0.02, mu)
+        assert (veh.body.force.x, veh.body.force.y, veh.body.torque) == want
+        rows = slice(0, 3)
+        np.testing.assert_array_equal(veh._wheel_state[rows], clone._wheel_state[rows])
+    veh.apply_forces(0.02, np.float64(0.4))  # a numpy scalar: one friction for every wheel
+    assert veh.wheels[1].lim == pytest.approx(0.4 * veh.wheels[1].load * 0.02)
