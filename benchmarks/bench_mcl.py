@@ -12,7 +12,10 @@ microseconds (median over repeats, with the 10-90 % spread):
 - ``predict``: motion only (noised increments, ``model.propagate``; no resampling due);
 - ``update``: scan likelihood through the likelihood field + weight normalisation;
 - ``resample``: systematic resampling and the particle gather (what a due resampling costs);
-- ``step``: a whole filter step with the default config (resample when due, predict, update);
+- ``3 calls``: a whole filter step with the default config as ``predict``, ``update`` and
+  ``estimate`` (resampling when due, augmented MCL);
+- ``step()``: the same step as one ``loc.step(u, readings)``, the env's call (MCL's fused
+  pass, ``mcl_fused.py``), on the same inputs;
 - ``estimate``: the belief summary (``belief.summarise``: weighted mean / covariance);
 
 and ``update`` per particle-beam (``ns/(N*B)``), which stays flat when the cost is linear.
@@ -113,23 +116,32 @@ def bench(n: int, b: int, repeats: int) -> dict[str, np.ndarray]:
     estimate = _timed(lambda: summarise(p, w, room.bounds, 0.5, 0.5), repeats)
     rs = np.random.default_rng(2)
     resample = _timed(lambda: p[systematic_resample(w, rs)], repeats)
+
     # the whole step with the default config (resampling when due, augmented MCL)
-    full = make(MclConfig(n_particles=n))
-    j = iter(range(10**9))
+    def steps(fused: bool) -> np.ndarray:
+        full = make(MclConfig(n_particles=n))
+        j = iter(range(10**9))
 
-    def step() -> None:
-        i = next(j)
-        full.predict(U if i % len(drive) else np.zeros(2))
-        if i and i % len(drive) == 0:
-            full.reset(poses[0], (0.1, 0.1, 0.05))
-        full.update(drive[i % len(drive)])
+        def step() -> None:
+            i = next(j)
+            if i and i % len(drive) == 0:
+                full.reset(poses[0], (0.1, 0.1, 0.05))
+            u = U if i % len(drive) else np.zeros(2)
+            if fused:
+                full.step(u, drive[i % len(drive)])
+            else:
+                full.predict(u)
+                full.update(drive[i % len(drive)])
+                full.estimate()
 
-    step_t = _timed(step, repeats)
+        return _timed(step, repeats)
+
     return {
         "predict": predict,
         "update": update,
         "resample": resample,
-        "step": step_t,
+        "calls": steps(False),
+        "step": steps(True),
         "estimate": estimate,
     }
 
@@ -142,7 +154,7 @@ def main() -> None:
     print(f"MCL timings [us], median [p10-p90] over {repeats} calls")
     head = (
         f"{'N':>5} {'B':>3} | {'predict':>20} | {'update':>20} | {'resample':>20} | "
-        f"{'step (all)':>20} | {'estimate':>20} | update ns/(N*B)"
+        f"{'3 calls':>20} | {'step()':>20} | {'estimate':>20} | update ns/(N*B)"
     )
     print(head)
     print("-" * len(head))
@@ -152,7 +164,8 @@ def main() -> None:
             per = np.median(r["update"]) * 1e3 / (n * b)
             print(
                 f"{n:>5} {b:>3} | {_fmt(r['predict'])} | {_fmt(r['update'])} | "
-                f"{_fmt(r['resample'])} | {_fmt(r['step'])} | {_fmt(r['estimate'])} | "
+                f"{_fmt(r['resample'])} | {_fmt(r['calls'])} | {_fmt(r['step'])} | "
+                f"{_fmt(r['estimate'])} | "
                 f"{per:6.2f}"
             )
 
