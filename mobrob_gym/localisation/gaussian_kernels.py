@@ -44,16 +44,28 @@ def _moved(x, a, b, c, model, c0, c1):  # pragma: no cover - compiled
 
 
 @inline_kernel
-def _matmul3(a, b):  # pragma: no cover - compiled
-    """``a @ b`` of two (3, 3) matrices, as loops (no BLAS call for nine numbers)."""
-    out = np.empty((3, 3))
+def _sandwich(a, p, b, v, out):  # pragma: no cover - compiled
+    """``out`` (3, 3) = ``a p a^T + b diag(v) b^T`` symmetrised (``(M + M^T) / 2``), for
+    ``a``, ``p`` (3, 3), ``b`` (3, m), ``v`` (m,): loops, no BLAS call for nine numbers."""
+    ap = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
             acc = 0.0
             for n in range(3):
-                acc += a[i, n] * b[n, j]
-            out[i, j] = acc
-    return out
+                acc += a[i, n] * p[n, j]
+            ap[i, j] = acc
+    q = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for n in range(3):
+                acc += ap[i, n] * a[j, n]
+            for c in range(v.shape[0]):
+                acc += b[i, c] * v[c] * b[j, c]
+            q[i, j] = acc
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = 0.5 * (q[i, j] + q[j, i])
 
 
 @kernel
@@ -90,19 +102,7 @@ def predict_gaussian(
     for j in range(k):
         s = rel[j] * abs(u[j]) + absolute[j]
         var[j] = s * s
-    fp = _matmul3(f, p)
-    q = np.zeros((3, 3))
-    for i in range(3):
-        for m in range(3):
-            acc = 0.0
-            for n in range(3):
-                acc += fp[i, n] * f[m, n]
-            for j in range(k):
-                acc += g[i, j] * var[j] * g[m, j]
-            q[i, m] = acc
-    for i in range(3):
-        for m in range(3):
-            p_out[i, m] = 0.5 * (q[i, m] + q[m, i])
+    _sandwich(f, p, g, var, p_out)
 
 
 @kernel
@@ -151,17 +151,5 @@ def correct_direct(x, p, idx, nu, r, gate, x_out, p_out):  # pragma: no cover - 
     for i in range(3):
         for b in range(m):
             a_mat[i, idx[b]] -= gain[i, b]
-    ap = _matmul3(a_mat, p)
-    q = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            acc = 0.0
-            for n in range(3):
-                acc += ap[i, n] * a_mat[j, n]
-            for b in range(m):
-                acc += gain[i, b] * r[b] * gain[j, b]
-            q[i, j] = acc
-    for i in range(3):
-        for j in range(3):
-            p_out[i, j] = 0.5 * (q[i, j] + q[j, i])
+    _sandwich(a_mat, p, gain, r, p_out)
     return True

@@ -59,7 +59,7 @@ from mobrob_gym.localisation.mcl_kernels import (
     systematic_gather,
     used_beam_points,
 )
-from mobrob_gym.world.kinematics import increment_motion
+from mobrob_gym.world.kinematics import noise_std, noised_motion
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
@@ -87,10 +87,7 @@ def mcl_step(
             for c in range(3):
                 scratch[inj_idx[j], c] = inj_rows[j, c]
         src = scratch
-    k = u.shape[0]
-    std = np.empty(k)
-    for j in range(k):
-        std[j] = abs(u[j]) * rel[j] + absolute[j]
+    std = noise_std(u, rel, absolute)
     nb = used_beam_points(r, cos_b, sin_b, max_range, bx, by) if r.shape[0] > 0 else 0
     scan_x = bx[:nb]
     scan_y = by[:nb]
@@ -100,15 +97,7 @@ def mcl_step(
     cz = math.cos(compass) if has_compass else 0.0
     sz = math.sin(compass) if has_compass else 0.0
     for i in range(out_p.shape[0]):
-        a = z[i, 0] * std[0] + u[0]
-        b = z[i, 1] * std[1] + u[1]
-        c = z[i, 2] * std[2] + u[2] if k > 2 else 0.0
-        d_forward, d_theta = increment_motion(model, a, b, c, c0, c1)
-        th = src[i, 2] + d_theta
-        ct = math.cos(th)
-        st = math.sin(th)
-        x = src[i, 0] + d_forward * ct
-        y = src[i, 1] + d_forward * st
+        x, y, th, ct, st = noised_motion(src[i], z[i], u, std, model, c0, c1)
         out_p[i, 0] = x
         out_p[i, 1] = y
         out_p[i, 2] = (th + _PI) % _TWO_PI - _PI

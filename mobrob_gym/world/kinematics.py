@@ -137,19 +137,36 @@ def propagate_noised(p, u, rel, absolute, z, model, c0, c1, out):  # pragma: no 
     """MCL's motion update in one pass: ``out[i]`` = ``p[i]`` (N, 3) moved by the increments
     ``u + (rel |u| + absolute) * z[i]`` (k,), ``z`` (N, k) standard normal draws, through
     ``model`` (:func:`increment_motion`)."""
-    k = u.shape[0]
-    std = np.empty(k)
-    for j in range(k):
-        std[j] = abs(u[j]) * rel[j] + absolute[j]
+    std = noise_std(u, rel, absolute)
     for i in range(p.shape[0]):
-        a = z[i, 0] * std[0] + u[0]
-        b = z[i, 1] * std[1] + u[1]
-        c = z[i, 2] * std[2] + u[2] if k > 2 else 0.0
-        d_forward, d_theta = increment_motion(model, a, b, c, c0, c1)
-        th = p[i, 2] + d_theta
-        out[i, 0] = p[i, 0] + d_forward * math.cos(th)
-        out[i, 1] = p[i, 1] + d_forward * math.sin(th)
+        x, y, th, _, _ = noised_motion(p[i], z[i], u, std, model, c0, c1)
+        out[i, 0] = x
+        out[i, 1] = y
         out[i, 2] = (th + _PI) % _TWO_PI - _PI
+
+
+@inline_kernel
+def noise_std(u, rel, absolute):  # pragma: no cover - compiled
+    """Per-increment noise std ``|u| rel + absolute`` (k,) of :func:`propagate_noised`."""
+    std = np.empty(u.shape[0])
+    for j in range(u.shape[0]):
+        std[j] = abs(u[j]) * rel[j] + absolute[j]
+    return std
+
+
+@inline_kernel
+def noised_motion(pose, z, u, std, model, c0, c1):  # pragma: no cover - compiled
+    """One particle of :func:`propagate_noised`: ``pose`` (3,) moved by ``u + std z`` (k,);
+    returns ``(x, y, theta, cos theta, sin theta)`` with the heading not yet wrapped (the
+    fused MCL step reuses its cosine and sine)."""
+    a = z[0] * std[0] + u[0]
+    b = z[1] * std[1] + u[1]
+    c = z[2] * std[2] + u[2] if u.shape[0] > 2 else 0.0
+    d_forward, d_theta = increment_motion(model, a, b, c, c0, c1)
+    th = pose[2] + d_theta
+    ct = math.cos(th)
+    st = math.sin(th)
+    return pose[0] + d_forward * ct, pose[1] + d_forward * st, th, ct, st
 
 
 @kernel
