@@ -17,6 +17,7 @@ clipped to ``[n_min, n_max]``.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -30,8 +31,10 @@ __all__ = ["bin_codes", "kld_bound", "kld_resample", "occupied_bins", "upper_qua
 _OFF = 1 << 20
 
 
+@functools.lru_cache(maxsize=64)
 def upper_quantile(delta: float) -> float:
-    """``z`` with ``P(Z > z) = delta`` for a standard normal ``Z``."""
+    """``z`` with ``P(Z > z) = delta`` for a standard normal ``Z`` (cached: scipy's ``ppf``
+    costs about 0.2 ms, and every MCL built at an env reset asks for the same ``delta``)."""
     return float(norm.ppf(1.0 - delta))
 
 
