@@ -10,10 +10,12 @@ Settings, and why:
 - ``cache=True``: compiled machine code is kept on disk beside the sources (or in
   ``NUMBA_CACHE_DIR``), so only the first process on a machine pays the compile (about a
   second per kernel; ``benchmarks/bench_jit.py`` measures it); later processes load it in
-  milliseconds. A cached kernel is valid while **this package's** source is unchanged (a
-  hash of every ``.py`` file in it), not only its own file's, as numba checks by default:
-  kernels call (and inline) kernels of other modules, and numba would otherwise keep a stale
-  copy of a caller when only a callee's file changed.
+  milliseconds. A cached kernel is valid while **all the package's kernel modules** are
+  unchanged (a hash of every module that imports this one), not only its own file, as numba
+  checks by default: kernels call (and inline) kernels of other modules, and numba would
+  otherwise keep a stale copy of a caller when only a callee's file changed. (So a constant
+  a kernel reads must live in a kernel module too; editing any other module recompiles
+  nothing.)
 - ``fastmath=False``: IEEE arithmetic, so results do not depend on how LLVM reorders sums:
   same seed, same episode, bit for bit, on one machine.
 - ``error_model="numpy"``: division by zero gives inf/NaN as in numpy instead of raising.
@@ -38,14 +40,20 @@ __all__ = ["inline_kernel", "kernel", "package_stamp"]
 _PACKAGE = Path(__file__).resolve().parent
 
 
+_MARK = b"mobrob_gym.jit import"  # how a kernel module starts using this one
+
+
 @functools.cache
 def package_stamp(root: Path = _PACKAGE) -> str:
-    """A hash of every ``.py`` file under ``root`` (names and contents): the source stamp of
-    this package's cached kernels (see the module docstring); computed once per process."""
+    """A hash of the kernel modules under ``root`` (the ``.py`` files that import this one,
+    and this one: names and contents): the source stamp of this package's cached kernels
+    (see the module docstring); computed once per process."""
     h = hashlib.sha256()
     for path in sorted(root.rglob("*.py")):
-        h.update(path.relative_to(root).as_posix().encode())
-        h.update(path.read_bytes())
+        text = path.read_bytes()
+        if _MARK in text or path.name == "jit.py":
+            h.update(path.relative_to(root).as_posix().encode())
+            h.update(text)
     return h.hexdigest()
 
 

@@ -5,14 +5,17 @@ from __future__ import annotations
 from mobrob_gym.jit import _InTreeLocator, _UserDirLocator, package_stamp
 
 
-def test_the_stamp_changes_with_any_file_of_the_package(tmp_path) -> None:
-    (tmp_path / "a.py").write_text("x = 1\n")
+def test_the_stamp_changes_with_any_kernel_module_and_only_those(tmp_path) -> None:
+    (tmp_path / "a.py").write_text("from mobrob_gym.jit import kernel\nx = 1\n")
     (tmp_path / "sub").mkdir()
-    (tmp_path / "sub" / "b.py").write_text("y = 2\n")
+    (tmp_path / "sub" / "b.py").write_text("from mobrob_gym.jit import inline_kernel\n")
+    (tmp_path / "plain.py").write_text("z = 0\n")  # no kernels
     first = package_stamp.__wrapped__(tmp_path)
     assert package_stamp.__wrapped__(tmp_path) == first
-    (tmp_path / "sub" / "b.py").write_text("y = 3\n")  # a callee's file, not the caller's
-    assert package_stamp.__wrapped__(tmp_path) != first
+    (tmp_path / "plain.py").write_text("z = 1\n")
+    assert package_stamp.__wrapped__(tmp_path) == first  # nothing compiled changed
+    (tmp_path / "sub" / "b.py").write_text("from mobrob_gym.jit import inline_kernel\n# y\n")
+    assert package_stamp.__wrapped__(tmp_path) != first  # a callee's file, not the caller's
 
 
 def test_package_kernels_use_the_package_stamp_and_others_do_not() -> None:
