@@ -351,7 +351,10 @@ class PathFollowEnv(gym.Env):
         x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
         cos_t, sin_t = math.cos(th), math.sin(th)
         k = c.n_ahead
-        pts = path.points_ahead(track.s, self._ahead_offsets)
+        s_ahead = self._ahead_offsets + track.s
+        if path.closed:
+            s_ahead %= path.length
+        pts = path.point_at(s_ahead)
         vals = self._obs_buf
         to_body_frame(pts, x, y, cos_t, sin_t, vals)  # path_ahead: the first 2 k values
         vi = path.next_vertex_index(track.s)

@@ -34,7 +34,6 @@ import numpy as np
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import check_nonneg, check_positive
 from mobrob_gym.paths.path_kernels import (
-    points_ahead_on_lines_and_arcs,
     points_on_lines_and_arcs,
     project_one_on_lines_and_arcs,
 )
@@ -327,16 +326,6 @@ class Path:
             return out
         idx, u, shape = self._local(s)
         return self._points(idx, u).reshape(*shape, 2)
-
-    def points_ahead(self, s: float, offsets: np.ndarray) -> np.ndarray:
-        """``point_at(s + offsets)`` (M, 2) [m] for one arc length ``s`` [m] and ``offsets``
-        (M,) [m] (wrapped on a closed path): one compiled pass for lines and arcs."""
-        tables = self.point_tables
-        if tables is not None and type(offsets) is np.ndarray and offsets.dtype == np.float64:
-            out = np.empty((offsets.shape[0], 2))
-            points_ahead_on_lines_and_arcs(float(s), offsets, *tables, out)
-            return out
-        return self.point_at(np.asarray(offsets, dtype=np.float64) + float(s))
 
     def heading_at(self, s: Any) -> Any:
         """Tangent heading(s) [rad] in [-pi, pi) at ``s`` [m]; float for a scalar ``s``."""

@@ -21,7 +21,6 @@ import numpy as np
 from mobrob_gym.jit import inline_kernel, kernel
 
 __all__ = [
-    "points_ahead_on_lines_and_arcs",
     "points_on_lines_and_arcs",
     "project_one_on_lines_and_arcs",
 ]
@@ -46,18 +45,6 @@ def points_on_lines_and_arcs(
         out[i, 0], out[i, 1] = _point_on(
             s[i], closed, length, inner, s0, half_k, is_line, two_over_k, th0, x0, y0
         )
-
-
-@kernel
-def points_ahead_on_lines_and_arcs(
-    s_now, offsets, closed, length, inner, s0, half_k, is_line, two_over_k, th0, x0, y0, out
-):  # pragma: no cover - compiled
-    """:func:`points_on_lines_and_arcs` at the arc lengths ``s_now + offsets`` (M,) [m]."""
-    for i in range(offsets.shape[0]):
-        out[i, 0], out[i, 1] = _point_on(
-            s_now + offsets[i], closed, length, inner, s0, half_k, is_line, two_over_k, th0,
-            x0, y0,
-        )  # fmt: skip
 
 
 @inline_kernel

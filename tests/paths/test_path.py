@@ -295,21 +295,16 @@ def test_a_non_finite_hint_is_an_error_on_the_fast_path_too():
             path.project(np.array([1.0, 0.1]), s_hint=hint)
 
 
-def test_points_ahead_and_project_point_are_point_at_and_project():
-    """The observation's and the trackers' hot paths give what the general methods give."""
+def test_project_point_is_project():
+    """The trackers' hot path gives what the general method gives."""
     from mobrob_gym.paths import TRACK_NAMES, make_track, random_track
 
     paths = [make_track(n) for n in TRACK_NAMES]
     paths.append(random_track(np.random.default_rng(4), length=15.0))
     assert any(p._spl for p in paths) and any(p.closed for p in paths)
-    offsets = np.linspace(0.0, 3.0, 7)
     rng = np.random.default_rng(8)
     for p in paths:
         for s in rng.uniform(-1.0, p.length + 1.0, 20):
-            ahead = s + offsets
-            if p.closed:
-                ahead %= p.length
-            assert np.array_equal(p.points_ahead(float(s), offsets), p.point_at(ahead)), p.name
             x, y = rng.uniform(p.vertices.min(axis=0), p.vertices.max(axis=0))
             want = p.project(np.array([x, y]), s_hint=float(s))
             assert p.project_point(float(x), float(y), float(s)) == tuple(map(float, want))
