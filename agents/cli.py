@@ -1,4 +1,4 @@
-"""The ``mobrob`` command line: train, eval, compare, sweep, bench, video.
+"""The ``mobrob`` command line: train, eval, compare, sweep, bench, video, play.
 
 Every subcommand has ``--help`` (with defaults). A mistake the user can fix (a missing file,
 an unknown agent, a model trained for another observation space, a bad config value) prints
@@ -282,6 +282,10 @@ def _cmd_video(args: argparse.Namespace) -> int:
     kwargs = {"track": args.track, "localiser": args.localiser}
     if args.vehicle and fixed is None:
         kwargs["vehicle"] = args.vehicle
+    view = {"follow": args.follow, "zoom": args.zoom}
+    if args.particle_size is not None:
+        view["particle_size"] = args.particle_size
+    kwargs["render"] = view
     res = record_gif(
         agent,
         args.out,
@@ -300,8 +304,15 @@ def _cmd_video(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_play(args: argparse.Namespace) -> int:
+    from agents.play import run_play
+
+    return run_play(args)
+
+
 _COMMANDS = {"train": _cmd_train, "eval": _cmd_eval, "compare": _cmd_compare,
-             "sweep": _cmd_sweep, "bench": _cmd_bench, "video": _cmd_video}  # fmt: skip
+             "sweep": _cmd_sweep, "bench": _cmd_bench, "video": _cmd_video,
+             "play": _cmd_play}  # fmt: skip
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -231,6 +231,104 @@ def _add_video(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--fps", type=float, default=None, help="frame rate (default: real time)")
     p.add_argument("--max-steps", type=positive_int, default=None, help="time limit [steps]")
     p.add_argument("--size", type=positive_int, default=360, help="frame side [px]")
+    _add_view_args(p)
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def _add_view_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--follow", action="store_true", help="centre every frame on the robot (render.follow)"
+    )
+    p.add_argument(
+        "--zoom",
+        type=_positive_float,
+        default=1.0,
+        help="magnification over the whole-map view [-] (render.zoom; with --follow: about "
+        "the robot, else about the map's centre)",
+    )
+    p.add_argument(
+        "--particle-size",
+        type=positive_int,
+        default=None,
+        help="particle dot side [px] (render.particle_size; default 3)",
+    )
+
+
+def _add_play(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "play",
+        formatter_class=_FMT,
+        help="drive the robot with the keyboard",
+        description="Drive the robot with the keyboard in a window: arrows or WASD drive "
+        "(forward/back, turn left/right), K kidnaps the robot (teleported along the path, "
+        "the localiser is not told), R restarts the episode, N starts the next seed's, Q or "
+        "Esc quits. Dead reckoning runs beside the env's localiser on the same readings and is "
+        "drawn on the same frame (the brown outline): it drifts, MCL does not, and after a "
+        "kidnap MCL recovers while dead reckoning stays lost. --script/--keys drive from a "
+        "key script instead (with --headless, without a window). Off track, stall and time "
+        "limit are relaxed to an hour unless --strict.",
+    )
+    p.add_argument("--env-id", type=env_id_arg, default="mobrob_gym/PathFollow-v1", help="env id")
+    p.add_argument(
+        "--vehicle",
+        type=vehicle_arg,
+        default=None,
+        help="vehicle (default: the env id's); must match an id of one vehicle",
+    )
+    p.add_argument("--localiser", type=localiser_arg, default="mcl", help="localiser")
+    p.add_argument(
+        "--localiser-mode",
+        choices=("tracking", "global"),
+        default=None,
+        help="the localiser's start (default: the env's, tracking)",
+    )
+    p.add_argument("--track", default=None, help="track name (default: the env's, random)")
+    p.add_argument("--seed", type=int, default=0, help="reset seed (N: the next one)")
+    p.add_argument(
+        "--fps", type=_positive_float, default=None, help="steps per second (default: real time)"
+    )
+    p.add_argument("--size", type=positive_int, default=600, help="window side [px]")
+    _add_view_args(p)
+    p.add_argument(
+        "--speed",
+        type=float,
+        default=0.6,
+        help="the forward key's speed, a fraction of the vehicle's max speed [-]",
+    )
+    keys = p.add_mutually_exclusive_group()
+    keys.add_argument(
+        "--script",
+        default=None,
+        metavar="FILE",
+        help="drive from a key script: 'STEP KEYS' lines, e.g. '40 up+left' (keys held from "
+        "that step on; k, r, n, q tap once)",
+    )
+    keys.add_argument(
+        "--keys",
+        default=None,
+        help="drive from keys held for steps, e.g. 'up*40 up+left*20 k up*60 q'",
+    )
+    p.add_argument("--headless", action="store_true", help="no window (with --script or --keys)")
+    p.add_argument("--max-steps", type=positive_int, default=None, help="end after this many steps")
+    p.add_argument(
+        "--save-frame",
+        default=None,
+        metavar="PNG",
+        help="write the last frame here (into an existing folder)",
+    )
+    p.add_argument(
+        "--no-dead-reckoning", action="store_true", help="do not draw dead reckoning beside"
+    )
+    p.add_argument("--strict", action="store_true", help="keep the env's episode rules (see above)")
 
 
 def _add_sweep(sub: argparse._SubParsersAction) -> None:
@@ -269,6 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in (_add_train, _add_eval, _add_compare, _add_sweep, _add_bench, _add_video):
+    for add in (_add_train, _add_eval, _add_compare, _add_sweep, _add_bench, _add_video,
+                _add_play):  # fmt: skip
         add(sub)
     return parser

@@ -7,8 +7,10 @@ The env fills a :class:`Scene` each frame (world units) and hands it to a :class
     renderer.close()
 
 ``mode="rgb_array"`` draws off-screen (no display needed); ``mode="human"`` opens a window
-(headless: ``SDL_VIDEODRIVER=dummy``). ``follow=True, view_size=8.0`` centres the view on the
-robot for maps bigger than the screen. The implementation lives in :mod:`mobrob_gym.rendering`.
+(headless: ``SDL_VIDEODRIVER=dummy``). ``follow=True`` centres the view on the robot, ``zoom``
+magnifies (or ``view_size`` [m] sets the followed view's side); ``particle_size`` [px] and
+``particle_alpha`` make a converged belief visible (:class:`ViewConfig`, the env's ``render``
+section). The implementation lives in :mod:`mobrob_gym.rendering`.
 
 Demo: ``python -m mobrob_gym.render [OUT.png]`` renders a square room with a path, a robot,
 300 particles and 16 beams to ``OUT.png`` (default ``/tmp/mobrob_render_demo.png``) and prints
@@ -17,9 +19,25 @@ the draw time per frame.
 
 from __future__ import annotations
 
-from mobrob_gym.rendering import COLOURS, RENDER_MODES, RenderConfig, Renderer, Scene, ViewTransform
+from mobrob_gym.rendering import (
+    COLOURS,
+    RENDER_MODES,
+    RenderConfig,
+    Renderer,
+    Scene,
+    ViewConfig,
+    ViewTransform,
+)
 
-__all__ = ["COLOURS", "RENDER_MODES", "RenderConfig", "Renderer", "Scene", "ViewTransform"]
+__all__ = [
+    "COLOURS",
+    "RENDER_MODES",
+    "RenderConfig",
+    "Renderer",
+    "Scene",
+    "ViewConfig",
+    "ViewTransform",
+]
 
 if __name__ == "__main__":
     from mobrob_gym.rendering.demo import main

@@ -10,7 +10,7 @@ import warnings
 import numpy as np
 import pytest
 
-from mobrob_gym.render import COLOURS, RenderConfig, Renderer, Scene, ViewTransform
+from mobrob_gym.render import COLOURS, RenderConfig, Renderer, Scene, ViewConfig, ViewTransform
 from mobrob_gym.rendering.layers import CHI2_95_2DOF, covariance_ellipse, nice_step
 
 BG = np.array(COLOURS["background"], dtype=np.uint8)
@@ -105,7 +105,7 @@ def test_render_config_validation():
     with pytest.raises(ValueError, match=r"render\.width"):
         RenderConfig(width=10)
     with pytest.raises(ValueError, match=r"render\.margin"):
-        RenderConfig(width=100, height=100, margin=50)
+        RenderConfig(width=100, height=100, view=ViewConfig(margin=50))
     with pytest.raises(ValueError, match=r"render\.fps"):
         RenderConfig(fps=0)
     with pytest.raises(ValueError, match="render mode"):
@@ -452,3 +452,111 @@ def test_world_parts_in_the_legend_and_scene_checks():
         _world_scene(scan_dropped=[True])
     with pytest.raises(ValueError, match="clutter_boxes"):
         _world_scene(clutter_boxes=[[0.0, 1.0]])
+
+
+# -- follow, zoom, particle style, dead reckoning beside ----------------------------------------
+
+
+def test_zoom_magnifies_the_whole_map_view_about_its_centre():
+    base, zoomed = plain(), plain(zoom=2.5)
+    base.draw(Scene())
+    frame = zoomed.draw(Scene(walls=[[4.0, 5.0, 6.0, 5.0]]))
+    assert zoomed.pixels_per_metre == pytest.approx(2.5 * base.pixels_per_metre)
+    assert pixel(zoomed.view, (5.0, 5.0)) == (100, 100)  # the map's centre stays mid-canvas
+    cols = np.nonzero(colour_mask(frame, "wall").any(axis=0))[0]
+    assert cols.min() <= 51 and cols.max() >= 149  # the 2 m wall spans 2 * 50 px
+
+
+def test_follow_with_zoom_keeps_the_robot_mid_frame_wherever_it_goes():
+    walls = np.array([[0.0, 0.0, 100.0, 0.0], [0.0, 100.0, 100.0, 100.0]])
+    renderer = plain(bounds=(0.0, 0.0, 100.0, 100.0), follow=True, zoom=20.0)  # 2 px/m x 20
+    for x, y in ((5.0, 5.0), (70.0, 30.0), (99.0, 50.0)):
+        frame = renderer.draw(Scene(walls=walls, robot_pose=[x, y, 0.3], robot_length=0.5,
+                                    robot_width=0.3))  # fmt: skip
+        assert renderer.pixels_per_metre == pytest.approx(40.0)
+        rows, cols = np.nonzero(colour_mask(frame, "robot_body"))
+        assert abs(rows.mean() - 100) < 4 and abs(cols.mean() - 100) < 4  # [px]
+        assert len(rows) > 0.5 * 0.5 * 0.3 * 40**2  # the body at 40 px/m: about 240 px
+    renderer.config.view.followed_side(200.0)  # a method of the config (no state)
+    side = plain(bounds=(0.0, 0.0, 100.0, 100.0), follow=True, view_size=4.0)
+    side.draw(Scene(robot_pose=[50.0, 50.0, 0.0]))
+    assert side.pixels_per_metre == pytest.approx(50.0)  # 200 px over 4 m
+
+
+def test_particle_size_and_alpha():
+    one = np.array([[5.0, 5.0, np.pi / 2]])
+    for size in (1, 3, 6):
+        frame = plain(particle_size=size).draw(Scene(particles=one))
+        dots = colour_mask(frame, "particle")  # no weights: fully opaque
+        rows, cols = np.nonzero(dots)
+        assert dots.sum() == size * size, size  # the heading tick is fainter
+        assert rows.max() - rows.min() == size - 1 and cols.max() - cols.min() == size - 1
+    two = np.array([[2.5, 2.5, 0.0], [7.5, 7.5, 0.0]])  # off the 1 m grid lines
+    renderer = plain(particle_alpha=0.2)
+    frame = renderer.draw(Scene(particles=two, particle_weights=[1.0, 0.0]))
+    light = frame[pixel(renderer.view, two[1, :2])].astype(float)
+    want = 0.8 * BG + 0.2 * np.array(COLOURS["particle"])
+    np.testing.assert_allclose(light, want, atol=2)
+
+
+def test_converged_particles_show_on_top_of_the_robot_and_the_estimate():
+    rng = np.random.default_rng(0)
+    pose = np.array([5.0, 5.0, 0.0])
+    parts = pose + rng.normal(0.0, [0.01, 0.01, 0.01], (300, 3))
+    scene = Scene(robot_pose=pose, estimate_pose=pose, estimate_cov=np.diag([1e-4, 1e-4, 1e-4]),
+                  particles=parts, particle_weights=np.full(300, 1 / 300))  # fmt: skip
+    frame = plain(particle_size=4).draw(scene)
+    assert colour_mask(frame, "particle").sum() >= 16  # at least one whole 4 x 4 dot
+
+
+def test_dead_reckoning_beside_is_a_hollow_outline_with_its_ellipse():
+    ghost = np.array([3.0, 3.0, 0.0])
+    scene = Scene(robot_pose=[7.0, 7.0, 0.0], robot_length=1.0, robot_width=0.5,
+                  ghost_pose=ghost, ghost_cov=np.diag([0.25, 0.25, 0.01]),
+                  ghost_trail=[[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]])  # fmt: skip
+    renderer = plain()
+    frame = renderer.draw(scene)
+    mask = colour_mask(frame, "ghost")
+    r, c = pixel(renderer.view, (2.5, 3.0))  # the body's back edge (x = 2.5 m)
+    assert mask[r - 2 : r + 3, c - 2 : c + 3].any()
+    r, c = pixel(renderer.view, (2.8, 3.15))  # inside the outline: not filled
+    assert not mask[r, c] and (frame[r, c] == BG).all()
+    ring = 3.0 + np.sqrt(CHI2_95_2DOF) * 0.5  # the 95 % ellipse's top, x = 3 m
+    r, c = pixel(renderer.view, (3.0, ring))
+    assert mask[r - 2 : r + 3, c - 1 : c + 2].any()
+    assert colour_mask(frame, "ghost_trail")[pixel(renderer.view, (1.5, 1.5))]
+    labels = [i[0] for i in renderer._legend_items(scene)]
+    assert "dead reckoning" in labels
+    with pytest.raises(ValueError, match=r"Scene\.ghost_pose"):
+        Scene(ghost_pose=[1.0, 2.0])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"zoom": 0.0}, r"render\.zoom must be in \[0\.05, 100\.0\] \[-\], got 0\.0"),
+        ({"follow": True, "view_size": 5.0, "zoom": 2.0}, "give one of them"),
+        ({"view_size": 5.0}, r"set render\.follow=True"),
+        ({"follow": True, "view_size": -1.0}, r"render\.view_size must be > 0 \[m\]"),
+        ({"particle_size": 0}, r"render\.particle_size must be an integer in \[1, 15\]"),
+        ({"particle_size": 2.5}, r"render\.particle_size must be an integer"),
+        ({"particle_alpha": 0.0}, r"render\.particle_alpha must be in \[0\.05, 1\.0\]"),
+        ({"follow": "yes"}, "render.follow must be true or false, got 'yes'"),
+        ({"margin": -1}, r"render\.margin must be an integer >= 0"),
+    ],
+)
+def test_view_config_validation_names_key_unit_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ViewConfig(**kwargs)
+
+
+def test_frame_of_a_human_renderer_is_what_the_window_shows(monkeypatch):
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    from mobrob_gym.rendering.demo import demo_scene
+
+    scene = demo_scene(seed=1)
+    human = Renderer(200, 160, mode="human", fps=1000)
+    assert human.frame() is None  # nothing drawn yet
+    assert human.draw(scene) is None
+    np.testing.assert_array_equal(human.frame(), Renderer(200, 160).draw(scene))
+    human.close()

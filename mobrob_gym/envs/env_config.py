@@ -44,6 +44,7 @@ from mobrob_gym.envs.realism import REALISM_LEVELS, VERSIONS, compose, merge
 from mobrob_gym.envs.reward import RewardConfig
 from mobrob_gym.envs.scenarios import ScenarioConfig, scenario_preset
 from mobrob_gym.localisation import LocaliserConfig
+from mobrob_gym.rendering.config import ViewConfig
 from mobrob_gym.sensors import SensorsConfig
 from mobrob_gym.world import VEHICLE_KINDS, PhysicsConfig
 from mobrob_gym.world.realism import WorldRealismConfig
@@ -171,6 +172,7 @@ class EnvConfig:
     world: WorldRealismConfig = field(default_factory=WorldRealismConfig)
     substeps: int = 5  # physics substeps per control step [-] (control period = substeps*dt)
     render_size: int = 600  # rendered frame side [px]
+    render: ViewConfig = field(default_factory=ViewConfig)  # what frames show (never the episode)
     # the env's version (the id's -vN) and realism level: which presets make_env_config laid
     # under the user's values (mobrob_gym.envs.realism); set through make_env_config
     version: int = 0  # [-]

@@ -294,6 +294,10 @@ class PathFollowEnv(gym.Env):
             raise RuntimeError("call reset() before use_localiser()")
         self._episode.localiser = localiser
 
+    def kidnap(self) -> None:
+        """Teleport the robot at the next step as the ``kidnap`` scenario does (teleoperation)."""
+        self._kidnap.at, self._kidnap.done = self._t, False
+
     @property
     def path(self):
         """The current episode's :class:`~mobrob_gym.paths.Path` (None before ``reset``)."""
@@ -314,10 +318,7 @@ class PathFollowEnv(gym.Env):
         from mobrob_gym.envs.scene import make_renderer, make_scene  # imports the renderer
 
         if self._renderer is None:
-            self._renderer = make_renderer(
-                self.config.render_size, self._episode.map.bounds, self.render_mode,
-                self.metadata["render_fps"],
-            )  # fmt: skip
+            self._renderer = make_renderer(self.config, self.render_mode, self.metadata)
         self._renderer.set_bounds(self._episode.map.bounds)
         return self._renderer.draw(make_scene(self.episode_view, self._trails.arrays()))
 

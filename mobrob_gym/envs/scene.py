@@ -142,9 +142,12 @@ def _path_points(path: Any) -> np.ndarray:
     return points
 
 
-def make_renderer(size: int, bounds: Any, mode: str, fps: int) -> Any:
-    """The env's :class:`mobrob_gym.render.Renderer`: ``size`` x ``size`` pixels [px] over
-    the map's ``bounds``, in render ``mode`` at ``fps`` [1/s]."""
-    from mobrob_gym.render import Renderer
+def make_renderer(config: Any, mode: str, metadata: Any) -> Any:
+    """The env's :class:`mobrob_gym.render.Renderer` for its :class:`EnvConfig` ``config``:
+    ``render_size`` x ``render_size`` pixels [px], the ``render`` view, in render ``mode``
+    at the env's ``metadata["render_fps"]`` [1/s]; the map's bounds are set per episode
+    (``set_bounds``)."""
+    from mobrob_gym.render import RenderConfig, Renderer
 
-    return Renderer(width=size, height=size, bounds=bounds, mode=mode, fps=fps)
+    size, fps = config.render_size, metadata["render_fps"]
+    return Renderer.from_config(RenderConfig(size, size, fps, config.render), None, mode)

@@ -1,16 +1,26 @@
 """Drawing the environment: a :class:`Scene` (what to draw, world units) and a
 :class:`Renderer` (pygame, imported lazily: importing this package does not import pygame).
 
-Modules: ``scene`` (the data), ``view`` (world-to-screen), ``palette`` (colours, lazy
+Modules: ``scene`` (the data), ``config`` (``ViewConfig``: the env's ``render`` section, and
+``RenderConfig``), ``view`` (world-to-screen), ``palette`` (colours, lazy
 import), ``layers`` (one drawing function per part), ``renderer`` (composition, caching,
 rgb_array / human), ``demo`` (``python -m mobrob_gym.render``).
 """
 
 from __future__ import annotations
 
+from mobrob_gym.rendering.config import RenderConfig, ViewConfig
 from mobrob_gym.rendering.palette import COLOURS
-from mobrob_gym.rendering.renderer import RENDER_MODES, RenderConfig, Renderer
+from mobrob_gym.rendering.renderer import RENDER_MODES, Renderer
 from mobrob_gym.rendering.scene import Scene
 from mobrob_gym.rendering.view import ViewTransform
 
-__all__ = ["COLOURS", "RENDER_MODES", "RenderConfig", "Renderer", "Scene", "ViewTransform"]
+__all__ = [
+    "COLOURS",
+    "RENDER_MODES",
+    "RenderConfig",
+    "Renderer",
+    "Scene",
+    "ViewConfig",
+    "ViewTransform",
+]

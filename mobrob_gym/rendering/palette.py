@@ -25,6 +25,8 @@ COLOURS: dict[str, tuple[int, int, int]] = {
     "estimate_wedge": (200, 40, 40),
     "estimate_trail": (240, 130, 100),
     "particle": (130, 40, 170),
+    "ghost": (150, 95, 0),
+    "ghost_trail": (215, 170, 90),
     "beam_hit": (255, 165, 70),
     "beam_miss": (190, 190, 175),
     "beam_end": (230, 110, 20),

@@ -11,15 +11,14 @@ cached background and blitted each frame while the map and the view stay the sam
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from typing import Any
 
 import numpy as np
 
-from mobrob_gym.config import check_int, check_positive
 from mobrob_gym.rendering import layers, world_layers
+from mobrob_gym.rendering.config import RenderConfig, ViewConfig
 from mobrob_gym.rendering.palette import COLOURS, import_pygame
 from mobrob_gym.rendering.scene import Scene
 from mobrob_gym.rendering.view import ViewTransform
@@ -27,32 +26,6 @@ from mobrob_gym.rendering.view import ViewTransform
 __all__ = ["RENDER_MODES", "RenderConfig", "Renderer"]
 
 RENDER_MODES = ("rgb_array", "human")
-
-
-@dataclasses.dataclass(frozen=True)
-class RenderConfig:
-    """How frames look; the env's ``render`` config section."""
-
-    width: int = 600  # [px]
-    height: int = 600  # [px]
-    fps: float = 20.0  # [1/s] frame-rate cap of the human window
-    margin: int = 20  # [px] free border around the fitted world bounds
-    follow: bool = False  # centre the view on the robot (for maps bigger than the screen)
-    view_size: float = 8.0  # [m] side of the followed view
-    legend: bool = True  # colour key of the drawn parts (bottom right)
-    panel: bool = True  # the Scene.text panel (top left)
-
-    def __post_init__(self) -> None:
-        check_int("render.width", self.width, 64, unit="px")
-        check_int("render.height", self.height, 64, unit="px")
-        check_positive("render.fps", self.fps, "1/s")
-        check_int("render.margin", self.margin, 0, unit="px")
-        if 2 * self.margin >= min(self.width, self.height):
-            raise ValueError(
-                f"render.margin must be < half the smaller side [px], got {self.margin} for "
-                f"{self.width}x{self.height}; use a smaller margin"
-            )
-        check_positive("render.view_size", self.view_size, "m")
 
 
 def _count(items: Any) -> int:
@@ -79,7 +52,8 @@ class Renderer:
             path, landmarks) and refits when they change.
         mode: ``"rgb_array"`` (``draw`` returns the frame) or ``"human"`` (a window).
         fps: frame-rate cap of the human window [1/s].
-        margin, follow, view_size, legend, panel: see :class:`RenderConfig`.
+        margin, follow, view_size, zoom, particle_size, particle_alpha, legend, panel: the
+            view, see :class:`~mobrob_gym.rendering.config.ViewConfig`.
         title: window caption (human mode).
 
     ``draw(scene)`` returns an (H, W, 3) uint8 array in ``rgb_array`` mode, None in ``human``
@@ -97,13 +71,19 @@ class Renderer:
         *,
         margin: int = 20,
         follow: bool = False,
-        view_size: float = 8.0,
+        view_size: float | None = None,
+        zoom: float = 1.0,
+        particle_size: int = 3,
+        particle_alpha: float = 0.6,
         legend: bool = True,
         panel: bool = True,
         title: str = "mobrob-gym",
     ) -> None:
-        config = RenderConfig(width, height, fps, margin, follow, view_size, legend, panel)
-        self._setup(config, bounds, mode, title)
+        view = ViewConfig(
+            follow=follow, zoom=zoom, view_size=view_size, particle_size=particle_size,
+            particle_alpha=particle_alpha, margin=margin, legend=legend, panel=panel,
+        )  # fmt: skip
+        self._setup(RenderConfig(width, height, fps, view), bounds, mode, title)
 
     @classmethod
     def from_config(
@@ -113,7 +93,7 @@ class Renderer:
         mode: str = "rgb_array",
         title: str = "mobrob-gym",
     ) -> Renderer:
-        """A renderer from a :class:`RenderConfig` (the env's config section)."""
+        """A renderer from a :class:`RenderConfig` (canvas, frame rate and view)."""
         self = cls.__new__(cls)
         self._setup(config, bounds, mode, title)
         return self
@@ -213,27 +193,39 @@ class Renderer:
 
     # -- drawing -----------------------------------------------------------------------------
 
+    def _fitted_bounds(self, scene: Scene) -> tuple[float, float, float, float]:
+        """The whole-map rectangle [m]: ``bounds``, else fitted to the scene's static parts
+        (refitted when they change), else 8 m around the robot."""
+        if self.bounds is not None:
+            return self.bounds
+        key = scene.static_key()
+        if key != self._fit_key:
+            extent = scene.extent()
+            if extent is None and scene.robot_pose is not None:
+                x, y = float(scene.robot_pose[0]), float(scene.robot_pose[1])
+                extent = (x - 4.0, y - 4.0, x + 4.0, y + 4.0)
+            self._fit_bounds = _pad_bounds(extent) if extent is not None else (-1, -1, 1, 1)
+            self._fit_key = key
+        return self._fit_bounds  # type: ignore[return-value]
+
     def _view_for(self, scene: Scene) -> ViewTransform:
-        cfg = self.config
-        if cfg.follow:
+        cfg, view = self.config, self.config.view
+        fitted = ViewTransform(self._fitted_bounds(scene), cfg.width, cfg.height, view.margin)
+        if view.follow:
             centre = scene.robot_pose if scene.robot_pose is not None else scene.estimate_pose
-            if centre is not None:
+            if centre is not None and np.isfinite(centre[:2]).all():
+                usable = min(cfg.width, cfg.height) - 2 * view.margin  # [px]
+                side = view.followed_side(usable / fitted.scale)
                 return ViewTransform.centred(
-                    (centre[0], centre[1]), cfg.view_size, cfg.width, cfg.height, cfg.margin
+                    (centre[0], centre[1]), side, cfg.width, cfg.height, view.margin
                 )
-        bounds = self.bounds
-        if bounds is None:
-            key = scene.static_key()
-            if key != self._fit_key:
-                extent = scene.extent()
-                if extent is None and scene.robot_pose is not None:
-                    x, y = float(scene.robot_pose[0]), float(scene.robot_pose[1])
-                    extent = (x - 0.5 * cfg.view_size, y - 0.5 * cfg.view_size,
-                              x + 0.5 * cfg.view_size, y + 0.5 * cfg.view_size)  # fmt: skip
-                self._fit_bounds = _pad_bounds(extent) if extent is not None else (-1, -1, 1, 1)
-                self._fit_key = key
-            bounds = self._fit_bounds
-        return ViewTransform(bounds, cfg.width, cfg.height, cfg.margin)
+        if view.zoom == 1.0:
+            return fitted
+        xmin, ymin, xmax, ymax = fitted.bounds
+        cx, cy = 0.5 * (xmin + xmax), 0.5 * (ymin + ymax)
+        hw, hh = 0.5 * (xmax - xmin) / view.zoom, 0.5 * (ymax - ymin) / view.zoom
+        return ViewTransform((cx - hw, cy - hh, cx + hw, cy + hh), cfg.width, cfg.height,
+                             view.margin)  # fmt: skip
 
     def _legend_items(self, scene: Scene) -> list[tuple[str, tuple[int, int, int], str]]:
         items = []
@@ -258,6 +250,8 @@ class Renderer:
             items.append((label, COLOURS["estimate"], "line"))
         if scene.particles is not None:
             items.append(("particles", COLOURS["particle"], "dot"))
+        if scene.ghost_pose is not None:
+            items.append((scene.ghost_label, COLOURS["ghost"], "line"))
         if scene.scan_ranges is not None:
             items.append(("beam hit", COLOURS["beam_hit"], "line"))
             items.append(("beam miss", COLOURS["beam_miss"], "line"))
@@ -296,7 +290,7 @@ class Renderer:
             layers.draw_landmarks(surface, view, scene.landmarks)
         small = fonts[1] if fonts else None
         layers.draw_scale_bar(surface, view, small)
-        if self.config.legend and small is not None:
+        if self.config.view.legend and small is not None:
             items = self._legend_items(scene)
             layers.draw_panel(
                 surface, small, [(label, "") for label, _, _ in items], "bottom_right",
@@ -313,10 +307,11 @@ class Renderer:
         fonts = self._load_fonts()
         view = self._view_for(scene)
         self.view = view
-        if self.config.follow:
+        if self.config.view.follow:
             self._draw_static(canvas, scene, view, fonts)
         else:
-            legend = tuple(i[0] for i in self._legend_items(scene)) if self.config.legend else ()
+            shown = self.config.view.legend
+            legend = tuple(i[0] for i in self._legend_items(scene)) if shown else ()
             key = (scene.static_key(), view.key(), legend)
             if key != self._bg_key:
                 if self._bg is None:
@@ -329,6 +324,8 @@ class Renderer:
             layers.draw_trail(canvas, view, scene.true_trail, COLOURS["true_trail"])
         if scene.estimate_trail is not None:
             layers.draw_trail(canvas, view, scene.estimate_trail, COLOURS["estimate_trail"])
+        if scene.ghost_trail is not None:
+            layers.draw_trail(canvas, view, scene.ghost_trail, COLOURS["ghost_trail"])
         if scene.scan_ranges is not None:
             kept = slice(None) if scene.scan_dropped is None else ~scene.scan_dropped
             layers.draw_beams(canvas, view, scene.scan_pose, scene.scan_ranges[kept],
@@ -342,16 +339,23 @@ class Renderer:
         if scene.robot_pose is not None:
             layers.draw_robot(canvas, view, scene.robot_pose, scene.robot_length,
                               scene.robot_width, scene.robot_body_offset, scene.wheels)  # fmt: skip
-        if scene.particles is not None:  # translucent, over the robot (which they surround)
-            layers.draw_particles(canvas, view, scene.particles, scene.particle_weights)
+        if scene.ghost_pose is not None:
+            layers.draw_ghost(
+                canvas, view, scene.ghost_pose, scene.ghost_cov, scene.robot_length,
+                scene.robot_width, scene.robot_body_offset,
+            )  # fmt: skip
         if scene.estimate_pose is not None:
             length = 0.6 * scene.robot_length
             layers.draw_estimate(canvas, view, scene.estimate_pose, scene.estimate_cov, length)
+        if scene.particles is not None:  # translucent, on top: a converged cloud sits on the robot
+            style = self.config.view
+            layers.draw_particles(canvas, view, scene.particles, scene.particle_weights,
+                                  style.particle_size, style.particle_alpha)  # fmt: skip
         if scene.target is not None:
             layers.draw_marker(canvas, view, scene.target, "target")
         if scene.gps is not None:
             layers.draw_marker(canvas, view, scene.gps, "gps")
-        if self.config.panel and fonts is not None and scene.text:
+        if self.config.view.panel and fonts is not None and scene.text:
             layers.draw_panel(canvas, fonts[0], scene.text, "top_left")
         return canvas
 
@@ -364,10 +368,7 @@ class Renderer:
         canvas = self._compose(scene)
         pg = import_pygame()
         if self.mode == "rgb_array":
-            raw = bytearray(pg.image.tobytes(canvas, "RGB"))
-            return np.frombuffer(raw, dtype=np.uint8).reshape(
-                self.config.height, self.config.width, 3
-            )
+            return self.frame()
         self._window.blit(canvas, (0, 0))
         if pg.event.get(pg.QUIT):
             self.close()
@@ -377,6 +378,14 @@ class Renderer:
         pg.display.flip()
         self._clock.tick(self.config.fps)
         return None
+
+    def frame(self) -> np.ndarray | None:
+        """The last drawn frame as a new (H, W, 3) uint8 array, in either mode (human: what
+        the window shows); None before the first draw."""
+        if self._canvas is None:
+            return None
+        raw = bytearray(import_pygame().image.tobytes(self._canvas, "RGB"))
+        return np.frombuffer(raw, dtype=np.uint8).reshape(self.config.height, self.config.width, 3)
 
     @property
     def pixels_per_metre(self) -> float:

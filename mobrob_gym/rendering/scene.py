@@ -72,6 +72,10 @@ class Scene:
       ``scan_max_range`` [m]: beams from the scanner origin; a range >= max_range (or not
       finite) is a miss, drawn to max_range in another colour; ``scan_dropped`` (B,) bool
       marks the dropped beams (drawn faint, dashed, with an x at max range).
+    - ``ghost_pose`` (3,), ``ghost_cov`` (3, 3) [m^2, rad^2] and ``ghost_trail`` (T, 2) [m]: a
+      second belief drawn beside the first, as a hollow outline of the robot's body with its
+      95 % ellipse (teleoperation: dead reckoning on the same readings as MCL), named
+      ``ghost_label`` in the colour key.
     - ``target`` (2,) [m]: look-ahead / carrot point; ``gps`` (2,) [m]: the latest GPS fix.
     - ``true_trail`` / ``estimate_trail`` (T, 2) [m]: past positions.
     - ``text``: label -> value strings for the panel (time, speed, errors, ESS ...).
@@ -105,6 +109,10 @@ class Scene:
     scan_angles: Any = None
     scan_max_range: float = 0.0  # [m]
     scan_dropped: Any = None
+    ghost_pose: Any = None
+    ghost_cov: Any = None
+    ghost_trail: Any = None
+    ghost_label: str = "dead reckoning"
     target: Any = None
     gps: Any = None
     true_trail: Any = None
@@ -166,6 +174,9 @@ class Scene:
                     f"Scene.scan_dropped has shape {self.scan_dropped.shape}; it needs "
                     "scan_ranges and one flag per beam"
                 )
+        self.ghost_pose = _array("ghost_pose", self.ghost_pose, (3,), opt)
+        self.ghost_cov = _array("ghost_cov", self.ghost_cov, (3, 3), opt)
+        self.ghost_trail = _array("ghost_trail", self.ghost_trail, (None, 2), opt)
         self.target = _array("target", self.target, (2,), opt)
         self.gps = _array("gps", self.gps, (2,), opt)
         self.true_trail = _array("true_trail", self.true_trail, (None, 2), opt)

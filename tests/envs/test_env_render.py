@@ -156,3 +156,71 @@ def test_dropped_beams_of_a_realistic_scanner_reach_the_scene(monkeypatch, tmp_p
             break
     assert seen, "no dropped beam in 80 steps of the harsh scanner"
     env.close()
+
+
+def test_followed_zoomed_view_centres_the_robot_and_shows_converged_particles(
+    tmp_path, monkeypatch
+):
+    """render={"follow": True, "zoom": 4}: after driving over 3 m the robot is mid-frame at 4x
+    the whole-map scale, and the tracking MCL's converged particles show (particle colour)."""
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    size = 300
+    whole = gym.make("mobrob_gym/PathFollow-v0", track="line", render_mode="rgb_array",
+                     render_size=size)  # fmt: skip
+    env = gym.make(
+        "mobrob_gym/PathFollow-v0",
+        track="line",
+        render_mode="rgb_array",
+        render_size=size,
+        render={"follow": True, "zoom": 4.0, "particle_size": 4},
+    )
+    for e in (whole, env):  # fmt: skip
+        e.reset(seed=0)
+    for _ in range(80):
+        env.step(np.array([1.0, 0.0]))
+    assert env.unwrapped.episode_view.true_pose[0] > 3.0  # [m] along the line
+    whole.render()
+    frame = env.render()
+    import imageio.v3 as iio
+
+    iio.imwrite(tmp_path / "follow.png", frame)
+    ppm = env.unwrapped._renderer.pixels_per_metre
+    assert ppm == pytest.approx(4.0 * whole.unwrapped._renderer.pixels_per_metre)
+    body = (frame == np.array(COLOURS["robot_body"], dtype=np.uint8)).all(-1)
+    rows, cols = np.nonzero(body)
+    assert abs(rows.mean() - size / 2) < 0.1 * size and abs(cols.mean() - size / 2) < 0.1 * size
+    assert _has_colour(frame, COLOURS["particle"], tol=40) >= 16
+    for e in (whole, env):
+        e.close()
+
+
+def test_render_config_changes_no_episode(monkeypatch):
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    plain = gym.make("mobrob_gym/PathFollow-v0", track="s_curve")
+    drawn = gym.make("mobrob_gym/PathFollow-v0", track="s_curve", render_mode="rgb_array",
+                     render_size=96, render={"follow": True, "zoom": 3.0, "particle_size": 5,
+                                             "particle_alpha": 0.3, "legend": False})  # fmt: skip
+    rng = np.random.default_rng(0)
+    a, _ = plain.reset(seed=3)
+    b, _ = drawn.reset(seed=3)
+    np.testing.assert_array_equal(a, b)
+    for _ in range(25):
+        action = rng.uniform(-1, 1, 2)
+        a, ra, *_, ia = plain.step(action)
+        b, rb, *_, ib = drawn.step(action)
+        drawn.render()
+        np.testing.assert_array_equal(a, b)
+        assert ra == rb
+        np.testing.assert_array_equal(ia["true_pose"], ib["true_pose"])
+    plain.close()
+    drawn.close()
+
+
+def test_render_section_is_checked_with_its_key_path():
+    with pytest.raises(ValueError, match=r"render\.zoom must be in"):
+        gym.make("mobrob_gym/PathFollow-v0", render={"zoom": -1.0})
+    with pytest.raises(ValueError, match=r"folow.*follow"):
+        gym.make("mobrob_gym/PathFollow-v0", render={"folow": True})
+    env = gym.make("mobrob_gym/PathFollow-v1", render={"follow": True})
+    assert env.unwrapped.config.render.follow and env.unwrapped.config.render.zoom == 1.0
+    env.close()
