@@ -42,8 +42,8 @@ class ViewConfig:
     particle_size: int = 3  # [px] side of a particle's square dot
     particle_alpha: float = 0.6  # [-] opacity of the lightest particle (the heaviest: 1)
     margin: int = 20  # [px] free border around the fitted map
-    legend: bool = True  # colour key of the drawn parts (bottom right)
-    panel: bool = True  # the text panel (top left)
+    legend: bool = True  # colour key of the drawn parts (bottom right; canvas >= 300 px)
+    panel: bool = True  # the text panel (top left; canvas >= 200 px)
 
     def __post_init__(self) -> None:
         _check_bool("render.follow", self.follow)

@@ -26,6 +26,9 @@ from mobrob_gym.rendering.view import ViewTransform
 __all__ = ["RENDER_MODES", "RenderConfig", "Renderer"]
 
 RENDER_MODES = ("rgb_array", "human")
+# [px] the smallest canvas side on which the colour key / the text panel is drawn: their
+# text cannot shrink below a readable 11-12 px, so on smaller frames they would hide the map
+MIN_SIDE = {"legend": 300, "panel": 200}
 
 
 def _count(items: Any) -> int:
@@ -227,6 +230,12 @@ class Renderer:
         return ViewTransform((cx - hw, cy - hh, cx + hw, cy + hh), cfg.width, cfg.height,
                              view.margin)  # fmt: skip
 
+    def _shows(self, part: str) -> bool:
+        """Whether the ``legend`` or the ``panel`` is drawn: asked for in the view, and the
+        canvas big enough that it leaves the picture visible (see ``MIN_SIDE``)."""
+        side = min(self.config.width, self.config.height)
+        return bool(getattr(self.config.view, part)) and side >= MIN_SIDE[part]
+
     def _legend_items(self, scene: Scene) -> list[tuple[str, tuple[int, int, int], str]]:
         items = []
         if len(scene.walls):
@@ -290,7 +299,7 @@ class Renderer:
             layers.draw_landmarks(surface, view, scene.landmarks)
         small = fonts[1] if fonts else None
         layers.draw_scale_bar(surface, view, small)
-        if self.config.view.legend and small is not None:
+        if self._shows("legend") and small is not None:
             items = self._legend_items(scene)
             layers.draw_panel(
                 surface, small, [(label, "") for label, _, _ in items], "bottom_right",
@@ -310,7 +319,7 @@ class Renderer:
         if self.config.view.follow:
             self._draw_static(canvas, scene, view, fonts)
         else:
-            shown = self.config.view.legend
+            shown = self._shows("legend")
             legend = tuple(i[0] for i in self._legend_items(scene)) if shown else ()
             key = (scene.static_key(), view.key(), legend)
             if key != self._bg_key:
@@ -355,7 +364,7 @@ class Renderer:
             layers.draw_marker(canvas, view, scene.target, "target")
         if scene.gps is not None:
             layers.draw_marker(canvas, view, scene.gps, "gps")
-        if self.config.view.panel and fonts is not None and scene.text:
+        if self._shows("panel") and fonts is not None and scene.text:
             layers.draw_panel(canvas, fonts[0], scene.text, "top_left")
         return canvas
 
