@@ -93,7 +93,9 @@ def record_gif(
     Args:
         agent: from :func:`agents.policies.load_agent`.
         out: the video path, ``.gif`` or ``.mp4`` (written atomically).
-        env_id, env_kwargs: the env (e.g. ``{"track": "s_curve", "localiser": "mcl"}``).
+        env_id, env_kwargs: the env (e.g. ``{"track": "s_curve", "localiser": "mcl"}``;
+            ``{"render": {"follow": True, "zoom": 3.0}}`` for a closer view that follows the
+            robot: ``mobrob video --follow --zoom 3``).
         seed: the episode's reset seed.
         every: keep one frame in ``every`` control steps [-].
         fps: frame rate [1/s]; default real time (``render_fps / every``).

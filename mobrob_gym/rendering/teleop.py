@@ -223,7 +223,8 @@ class Teleop:
         self.env.reset(seed=seed)
         self.result.episodes += 1
         self._ghost = attach_dead_reckoning(self.env) if self.ghost_enabled else None
-        self._trails: tuple[list, list, list] = ([], [], [])
+        self._trails: tuple[list, list, list] = ([], [], [])  # true, estimate, ghost (x, y)
+        self._was_kidnapped = False
         view = self.env.unwrapped.episode_view
         self.renderer.set_bounds(view.map.bounds)
         self._record_trails(view)
@@ -247,9 +248,11 @@ class Teleop:
         pg = import_pygame()
         names = {key_constant(pg, k): k for k in KEY_CONTROLS}
         taps = set()
-        for event in pg.event.get((pg.KEYDOWN, pg.KEYUP, pg.QUIT)):
+        for event in pg.event.get():  # all of them: a full queue would drop key events
             if event.type == pg.QUIT:
                 taps.add("quit")
+                continue
+            if event.type not in (pg.KEYDOWN, pg.KEYUP):
                 continue
             key = names.get(event.key)
             if key is None:
@@ -299,6 +302,9 @@ class Teleop:
         _, _, terminated, truncated, info = self.env.step(action)
         self.result.steps += 1
         view = self.env.unwrapped.episode_view
+        if view.kidnapped and not self._was_kidnapped:
+            self._trails[0].clear()  # the true trail starts again where the robot was put
+        self._was_kidnapped = view.kidnapped
         self._record_trails(view)
         if self.record:
             ghost = None if self._ghost is None else self._ghost.estimate().pose.copy()
