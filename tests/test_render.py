@@ -477,7 +477,6 @@ def test_follow_with_zoom_keeps_the_robot_mid_frame_wherever_it_goes():
         rows, cols = np.nonzero(colour_mask(frame, "robot_body"))
         assert abs(rows.mean() - 100) < 4 and abs(cols.mean() - 100) < 4  # [px]
         assert len(rows) > 0.5 * 0.5 * 0.3 * 40**2  # the body at 40 px/m: about 240 px
-    renderer.config.view.followed_side(200.0)  # a method of the config (no state)
     side = plain(bounds=(0.0, 0.0, 100.0, 100.0), follow=True, view_size=4.0)
     side.draw(Scene(robot_pose=[50.0, 50.0, 0.0]))
     assert side.pixels_per_metre == pytest.approx(50.0)  # 200 px over 4 m

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from mobrob_gym.rendering import layers, world_layers
+from mobrob_gym.rendering import belief_layers, layers, world_layers
 from mobrob_gym.rendering.config import RenderConfig, ViewConfig
 from mobrob_gym.rendering.palette import COLOURS, import_pygame
 from mobrob_gym.rendering.scene import Scene
@@ -349,7 +349,7 @@ class Renderer:
             layers.draw_robot(canvas, view, scene.robot_pose, scene.robot_length,
                               scene.robot_width, scene.robot_body_offset, scene.wheels)  # fmt: skip
         if scene.ghost_pose is not None:
-            layers.draw_ghost(
+            belief_layers.draw_ghost(
                 canvas, view, scene.ghost_pose, scene.ghost_cov, scene.robot_length,
                 scene.robot_width, scene.robot_body_offset,
             )  # fmt: skip
@@ -358,7 +358,7 @@ class Renderer:
             layers.draw_estimate(canvas, view, scene.estimate_pose, scene.estimate_cov, length)
         if scene.particles is not None:  # translucent, on top: a converged cloud sits on the robot
             style = self.config.view
-            layers.draw_particles(canvas, view, scene.particles, scene.particle_weights,
+            belief_layers.draw_particles(canvas, view, scene.particles, scene.particle_weights,
                                   style.particle_size, style.particle_alpha)  # fmt: skip
         if scene.target is not None:
             layers.draw_marker(canvas, view, scene.target, "target")

@@ -73,7 +73,7 @@ class WithDeadReckoning(Localiser):
 
     def reset(self, pose=None, spread=None, mode: str = "tracking") -> None:
         self.primary.reset(pose, spread, mode)
-        self.ghost.reset(pose, spread, "tracking")
+        self.ghost.reset(pose, spread, mode)
 
     def predict(self, increments: np.ndarray, dtheta: float | None = None) -> None:
         self.primary.predict(increments, dtheta)
