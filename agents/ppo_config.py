@@ -89,7 +89,7 @@ ACTIVATIONS = {
 MOBROB_SECTION = "mobrob"
 #: mobrob train's own keys: in the ``mobrob:`` section, never in a zoo block.
 OWN_KEYS = ("seed", "eval_suite", "eval_freq", "eval_episodes", "checkpoint_freq",
-            "keep_checkpoints", "vec_env", "max_episode_steps")  # fmt: skip
+            "keep_checkpoints", "vec_env", "max_episode_steps", "zero_obs_fields")  # fmt: skip
 #: The zoo's keys of a block that are not PPO arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize", "env_kwargs",
             "monitor_kwargs", "env_wrapper", "vec_env_wrapper", "callback",
@@ -165,6 +165,8 @@ class PPOConfig:
     seed: int = 0  # seeds torch, numpy and the envs [-]
     vec_env: str = "dummy"  # "dummy" or "subproc" (a process per env; agents.vec)
     max_episode_steps: int | None = None  # a TimeLimit on top of the env's own [steps]
+    # observation fields the policy sees as 0 (the belief ablation, agents.belief_ablation)
+    zero_obs_fields: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.env_id, str) or not self.env_id:
@@ -179,6 +181,14 @@ class PPOConfig:
         _check_int(f"{where}: mobrob.checkpoint_freq [steps]", self.checkpoint_freq, 0)
         _check_int(f"{where}: mobrob.keep_checkpoints", self.keep_checkpoints, 1)
         _check_int(f"{where}: mobrob.seed", self.seed, 0)
+        if self.zero_obs_fields is not None:
+            names = self.zero_obs_fields
+            if isinstance(names, str) or not all(isinstance(n, str) for n in names or ()):
+                raise UsageError(
+                    f"{where}: mobrob.zero_obs_fields must be a list of observation field "
+                    f"names (e.g. [loc_std, ess_fraction]), got {names!r}"
+                )
+            object.__setattr__(self, "zero_obs_fields", tuple(names))
         if self.eval_episodes is not None:
             _check_int(f"{where}: mobrob.eval_episodes", self.eval_episodes, 1)
         if self.max_episode_steps is not None:
@@ -199,6 +209,8 @@ class PPOConfig:
             raise UsageError(f"{where}: mobrob.eval_freq > 0 needs mobrob.eval_suite")
         changed = [k for k in ("frame_stack", "env_wrapper", "vec_env_wrapper")
                    if getattr(self, k) is not None]  # fmt: skip
+        if changed == ["env_wrapper"] and self._training_only_wrappers():
+            changed = []  # they change only how training episodes are reset
         if self.eval_freq > 0 and changed:
             raise UsageError(
                 f"{where}: the held-out evaluation (mobrob.eval_freq > 0) runs the bare env, "
@@ -245,6 +257,18 @@ class PPOConfig:
                 )
         kwargs.setdefault("gamma", self.hyperparams.get("gamma", 0.99))
         return kwargs
+
+    def _training_only_wrappers(self) -> bool:
+        """Whether every ``env_wrapper`` class says ``training_only = True``: it changes only
+        the training episodes' reset (e.g. the track), not what the policy sees or does."""
+        import gymnasium as gym
+
+        specs = wrapper_specs(self.env_wrapper, f"{self.env_id}: env_wrapper")
+        return bool(specs) and all(
+            getattr(import_class(n, gym.Wrapper, f"{self.env_id}: env_wrapper"),
+                    "training_only", False) is True
+            for n, _ in specs
+        )  # fmt: skip
 
     def env_wrappers(self) -> EnvWrappers | None:
         """The ``env_wrapper`` entries as one picklable callable (None: none)."""
@@ -392,6 +416,10 @@ def build_ppo_kwargs(config: PPOConfig) -> dict[str, Any]:
         else:
             out[key] = value
     out["policy_kwargs"] = dict(config.policy_kwargs)
+    if config.zero_obs_fields:
+        from agents.belief_ablation import zeroing_policy_kwargs
+
+        out["policy_kwargs"] = zeroing_policy_kwargs(config, out["policy_kwargs"])
     return out
 
 

@@ -114,3 +114,147 @@ def test_turn_range_is_checked_before_the_unchecked_arcs():
     for bad in ((0.0, 0.0), (200.0, 400.0), (90.0, 30.0)):
         with pytest.raises(ValueError, match="turn_deg"):
             random_track(np.random.default_rng(0), turn_deg=bad)
+
+
+# ---------------------------------------------------------------- the training track mix
+
+from pathlib import Path as _FsPath  # noqa: E402
+
+import yaml  # noqa: E402
+
+from mobrob_gym.paths import make_track, path_from_spec  # noqa: E402
+from mobrob_gym.paths.track_mix import (  # noqa: E402
+    TRACK_MIX_KINDS,
+    random_figure_eight,
+    random_kind_track,
+    random_mixed_track,
+)
+
+MIX_BOUNDS = (-6.0, -6.0, 6.0, 6.0)
+# the v1 vehicles' min_turn_radius [m] (0.4385 tricycles, 0.5219 ackermann) times a margin,
+# and a larger radius
+MIX_RADII = (0.4385, 0.5219 * 1.1, 1.2)
+
+
+def _crossings(path, ds: float = 0.02) -> int:
+    """Proper intersections between non-neighbouring chords of the sampled centre line."""
+    _, pts = path.sample(ds)
+    if path.closed:
+        pts = np.vstack([pts, pts[:1]])
+    a, b = pts[:-1], pts[1:]
+
+    def orient(p, q, r):
+        return np.sign((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1])
+                       - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))  # fmt: skip
+
+    A, B = a[:, None], b[:, None]
+    C, D = a[None, :], b[None, :]
+    hit = (orient(A, B, C) * orient(A, B, D) < 0) & (orient(C, D, A) * orient(C, D, B) < 0)
+    n = len(a)
+    i, j = np.triu_indices(n, k=2)
+    far = (j - i) % n > 1 if path.closed else np.ones_like(i, dtype=bool)
+    far &= ~((i == 0) & (j == n - 1)) if path.closed else far
+    return int(hit[i[far], j[far]].sum())
+
+
+def _max_curvature(path) -> float:
+    s = np.linspace(0.0, path.length, 4001)
+    return float(np.abs(path.curvature_at(s)).max())
+
+
+@pytest.mark.parametrize("radius", MIX_RADII)
+@pytest.mark.parametrize("seed", range(4))
+def test_figure_eight_crosses_itself(seed: int, radius: float) -> None:
+    p = random_figure_eight(np.random.default_rng(seed), min_turn_radius=radius, bounds=MIX_BOUNDS)
+    assert p.closed
+    assert _crossings(p) >= 1  # the two legs cross (once, at the chain's start)
+    assert _max_curvature(p) <= 1.0 / radius + 1e-9
+    x0, y0, x1, y1 = p.bounds
+    assert x0 >= MIX_BOUNDS[0] - 1e-9 and x1 <= MIX_BOUNDS[2] + 1e-9
+    assert y0 >= MIX_BOUNDS[1] - 1e-9 and y1 <= MIX_BOUNDS[3] + 1e-9
+
+
+def test_crossing_counter_on_named_tracks() -> None:
+    assert _crossings(make_track("figure_eight")) == 1
+    assert _crossings(make_track("circle")) == 0 and _crossings(make_track("s_curve")) == 0
+
+
+def test_smooth_kinds_do_not_cross() -> None:
+    # the crossing count tells the kinds apart: a checker that finds crossings everywhere fails
+    for kind in ("smooth", "tight"):
+        p = random_kind_track(kind, np.random.default_rng(3), min_turn_radius=0.6,
+                              bounds=MIX_BOUNDS, length=10.0, self_clearance=2.2)  # fmt: skip
+        assert _crossings(p) == 0
+
+
+@pytest.mark.parametrize("kind", sorted(TRACK_MIX_KINDS))
+@pytest.mark.parametrize("radius", MIX_RADII)
+def test_mix_kinds_curvature_and_determinism(kind: str, radius: float) -> None:
+    kw = dict(min_turn_radius=radius, bounds=MIX_BOUNDS, corridor=0.5, length=10.0,
+              margin=0.5, self_clearance=2.2)  # fmt: skip
+    for seed in range(3):
+        p = random_kind_track(kind, np.random.default_rng(seed), **kw)
+        assert p.name == f"random_{kind}"
+        assert _max_curvature(p) <= 1.0 / radius + 1e-9  # never tighter than the vehicle
+        assert p.to_spec() == random_kind_track(kind, np.random.default_rng(seed), **kw).to_spec()
+        other = random_kind_track(kind, np.random.default_rng(seed + 50), **kw)
+        assert other.to_spec() != p.to_spec()
+        assert path_from_spec(p.to_spec()).length == pytest.approx(p.length, abs=1e-9)
+
+
+def test_corners_kind_is_filleted_for_steered_and_sharp_for_spot_turners() -> None:
+    kw = dict(bounds=MIX_BOUNDS, length=10.0, self_clearance=2.2)
+    steered = random_kind_track("corners", np.random.default_rng(1), min_turn_radius=0.6, **kw)
+    arcs = [s for s in steered.segments if s.kind == "arc"]
+    assert arcs and all(s.radius == pytest.approx(0.6) for s in arcs)
+    sharp = random_kind_track("corners", np.random.default_rng(1), min_turn_radius=0.6,
+                              sharp_corners=True, **kw)  # fmt: skip
+    assert all(s.kind == "line" for s in sharp.segments) and len(sharp.segments) >= 2
+
+
+def test_mixed_track_draws_every_weighted_kind_only() -> None:
+    kw = dict(min_turn_radius=0.6, bounds=MIX_BOUNDS, length=10.0, self_clearance=2.2)
+    names = {random_mixed_track(np.random.default_rng(s), {"tight": 1, "figure_eight": 2},
+                                **kw).name for s in range(20)}  # fmt: skip
+    assert names == {"random_tight", "random_figure_eight"}
+    with pytest.raises(ValueError, match="unknown kind 'figure8'"):
+        random_mixed_track(np.random.default_rng(0), {"figure8": 1}, **kw)
+    with pytest.raises(ValueError, match="positive sum"):
+        random_mixed_track(np.random.default_rng(0), {"tight": 0}, **kw)
+
+
+def _suite_tracks() -> list:
+    root = _FsPath(__file__).resolve().parents[2] / "configs" / "benchmark"
+    out = []
+    for file in sorted(root.glob("*.yaml")):
+        for t in yaml.safe_load(file.read_text()).get("tracks", []):
+            out.append(make_track(t) if isinstance(t, str) else path_from_spec(t))
+    return out
+
+
+def _in_start_frame(path, n: int = 400) -> np.ndarray:
+    """``n`` points evenly along ``path`` in its start frame (start at 0, heading +x)."""
+    pts = path.point_at(np.linspace(0.0, path.length, n)) - path.point_at(0.0)
+    h = path.heading_at(0.0)
+    c, s = math.cos(h), math.sin(h)
+    return pts @ np.array([[c, -s], [s, c]])
+
+
+def test_no_suite_track_is_produced() -> None:
+    suite = _suite_tracks()
+    assert any(p.closed for p in suite) and len(suite) >= 8  # figure_eight, circle, ... read
+    shapes = [(p.length, _in_start_frame(p)) for p in suite]
+    mirror = np.array([1.0, -1.0])
+    fig8 = make_track("figure_eight")  # the comparison finds a suite track when it is one
+    assert any(abs(n - fig8.length) < 1e-9 and np.abs(_in_start_frame(fig8) - r).max() < 1e-9
+               for n, r in shapes)  # fmt: skip
+    for kind in TRACK_MIX_KINDS:
+        for seed in range(10):
+            p = random_kind_track(kind, np.random.default_rng(seed), min_turn_radius=0.6,
+                                  bounds=MIX_BOUNDS, length=10.0, self_clearance=2.2)  # fmt: skip
+            mine = _in_start_frame(p)
+            for length, ref in shapes:
+                if abs(length - p.length) > 0.2:
+                    continue  # a different length: a different track
+                gap = min(np.abs(mine - ref).max(), np.abs(mine * mirror - ref).max())
+                assert gap > 0.2, f"{kind} seed {seed} reproduces a suite track"

@@ -1,0 +1,236 @@
+"""The belief ablation: does a PPO policy use the localiser's belief (``loc_std``, ESS)?
+
+The switch: ``zero_obs_fields: [loc_std, ess_fraction]`` in a PPO config's ``mobrob:``
+section trains the same policy with those observation fields seen as exactly 0. It is built
+into the policy (:class:`ZeroFieldsExtractor`, SB3's ``features_extractor_class``), after
+VecNormalize: the saved ``model.zip`` carries it, so every evaluation (``mobrob eval``,
+``mobrob compare``, the training's own validation) sees the ablated observation without any
+wrapper, and the env, its observation space and the VecNormalize statistics stay those of
+the full model. Field names are the env's observation layout's
+(:class:`mobrob_gym.envs.observation.ObservationLayout`, ``mobrob_gym.describe(env).layout``).
+
+The study (:func:`run_ablation`, ``python -m agents.belief_ablation``): for each training
+seed, train the full model and the ablated one (same config, same seed), evaluate both on a
+benchmark suite under MCL and the full one also under the oracle localiser; report each
+metric's mean and spread (sample std) over the seeds, and the paired differences (full minus
+ablated, full-under-MCL minus full-under-oracle) with their mean, std and the paired effect
+size ``d = mean / std`` of the differences. Output: ``<out>/runs/<variant>_s<seed>/`` (the
+training runs), ``<out>/per_seed.csv`` and ``<out>/summary.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+from agents.errors import UsageError
+
+__all__ = [
+    "BELIEF_FIELDS",
+    "ZeroFieldsExtractor",
+    "field_indices",
+    "run_ablation",
+    "summarise",
+    "zeroing_policy_kwargs",
+]
+
+#: the belief the localiser reports, as observation fields
+BELIEF_FIELDS = ("loc_std", "ess_fraction")
+#: the metrics the study reports (agents.evaluate's overall metrics)
+METRICS = ("success_rate", "mean_return", "cross_track_rms", "collision_rate")
+
+
+class ZeroFieldsExtractor(BaseFeaturesExtractor):
+    """Flatten the (normalised) observation and set the entries ``zero_index`` to 0.
+
+    Args:
+        observation_space: the env's flat Box observation space.
+        zero_index: indices into the flat observation that the policy sees as 0.
+    """
+
+    def __init__(self, observation_space: gym.spaces.Box, zero_index: Sequence[int]) -> None:
+        size = int(np.prod(observation_space.shape))
+        super().__init__(observation_space, features_dim=size)
+        idx = [int(i) for i in zero_index]
+        if not idx or min(idx) < 0 or max(idx) >= size:
+            raise ValueError(f"zero_index must be indices in [0, {size}), got {zero_index!r}")
+        mask = torch.ones(size)
+        mask[idx] = 0.0
+        self.register_buffer("mask", mask)
+        self.zero_index = tuple(idx)
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        return torch.flatten(observations, start_dim=1) * self.mask
+
+
+def field_indices(layout: Any, fields: Sequence[str]) -> list[int]:
+    """The flat indices of ``fields`` in ``layout`` (an ``ObservationLayout``); an unknown
+    name raises :class:`UsageError` naming the layout's fields."""
+    out: list[int] = []
+    for name in fields:
+        if name not in layout.fields:
+            from mobrob_gym.config import closest_key_hint
+
+            raise UsageError(
+                f"zero_obs_fields: {name!r} is not a field of this env's observation "
+                f"({', '.join(layout.names)})" + closest_key_hint(name, layout.names)
+            )
+        f = layout.fields[name]
+        out += list(range(f.start, f.stop))
+    return out
+
+
+def _layout(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
+    import mobrob_gym
+    from agents.vec import module_env_id
+
+    env = gym.make(module_env_id(env_id), disable_env_checker=True, **dict(env_kwargs))
+    try:
+        return mobrob_gym.describe(env).layout
+    finally:
+        env.close()
+
+
+def zeroing_policy_kwargs(config: Any, policy_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """``policy_kwargs`` with :class:`ZeroFieldsExtractor` zeroing ``config.zero_obs_fields``
+    (a :class:`~agents.ppo_config.PPOConfig`) in its env's observation layout."""
+    if "features_extractor_class" in policy_kwargs:
+        raise UsageError(
+            f"{config.env_id}: mobrob.zero_obs_fields sets the policy's features extractor; "
+            "remove policy_kwargs.features_extractor_class"
+        )
+    if config.frame_stack:
+        raise UsageError(f"{config.env_id}: mobrob.zero_obs_fields does not go with frame_stack")
+    layout = _layout(config.env_id, config.env_kwargs)
+    index = field_indices(layout, config.zero_obs_fields)
+    return {
+        **dict(policy_kwargs),
+        "features_extractor_class": ZeroFieldsExtractor,
+        "features_extractor_kwargs": {"zero_index": index},
+    }
+
+
+# ---------------------------------------------------------------- the study
+
+
+def _stats(values: Sequence[float]) -> tuple[float, float]:
+    arr = np.asarray(values, dtype=float)
+    std = float(arr.std(ddof=1)) if arr.size > 1 else math.nan
+    return float(arr.mean()), std
+
+
+def summarise(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The Markdown summary of the per-seed rows (``seed``, ``variant`` in ``full``,
+    ``ablated``, ``oracle``, and the :data:`METRICS`): mean ± std per variant, then the paired
+    differences with their effect size."""
+    by: dict[str, dict[int, Mapping[str, Any]]] = {}
+    for row in rows:
+        by.setdefault(str(row["variant"]), {})[int(row["seed"])] = row
+    lines = ["| variant | " + " | ".join(METRICS) + " |", "|---" * (len(METRICS) + 1) + "|"]
+    for variant, seeds in by.items():
+        cells = [_stats([float(r[m]) for r in seeds.values()]) for m in METRICS]
+        lines.append(f"| {variant} | " + " | ".join(f"{m:.3f} ± {s:.3f}" for m, s in cells) + " |")
+    lines += ["", "| difference (paired by seed) | metric | mean | std | d = mean/std | n |",
+              "|---|---|---:|---:|---:|---:|"]  # fmt: skip
+    for a, b in (("full", "ablated"), ("full", "oracle")):
+        if a not in by or b not in by:
+            continue
+        common = sorted(set(by[a]) & set(by[b]))
+        for m in METRICS:
+            diff = [float(by[a][s][m]) - float(by[b][s][m]) for s in common]
+            mean, std = _stats(diff)
+            d = mean / std if std and std > 0 else math.nan
+            lines.append(f"| {a} − {b} | {m} | {mean:.3f} | {std:.3f} | {d:.2f} | {len(diff)} |")
+    return "\n".join(lines) + "\n"
+
+
+def run_ablation(
+    config: str | Path,
+    seeds: Sequence[int],
+    suite: str | Path,
+    out: str | Path,
+    *,
+    env_id: str | None = None,
+    fields: Sequence[str] = BELIEF_FIELDS,
+    n_timesteps: int | None = None,
+    episodes: int | None = None,
+    overwrite: bool = False,
+) -> list[dict[str, Any]]:
+    """Train full and ablated models for each seed, evaluate them (module docstring); returns
+    the per-seed rows and writes ``per_seed.csv`` and ``summary.md`` into ``out``."""
+    from agents.evaluate import evaluate
+    from agents.policies import load_agent
+    from agents.ppo_config import load_ppo_config
+    from agents.suite import load_suite, with_env_id
+    from agents.train import train
+
+    if len(seeds) < 1:
+        raise UsageError("run_ablation needs at least one seed (the study: 3 or more)")
+    out = Path(out)
+    base = load_ppo_config(config, env_id)
+    if n_timesteps is not None:
+        base = base.replace(n_timesteps=int(n_timesteps))
+    bench = with_env_id(load_suite(suite), base.env_id).replace(episodes=episodes)
+
+    rows: list[dict[str, Any]] = []
+    for seed in seeds:
+        for variant, zero in (("full", None), ("ablated", tuple(fields))):
+            run_dir = out / "runs" / f"{variant}_s{seed}"
+            cfg = base.replace(seed=int(seed), zero_obs_fields=zero)
+            if overwrite or not (run_dir / "model.zip").is_file():
+                train(cfg, run_dir, overwrite=True)
+            agent = load_agent(str(run_dir))
+            locs = ("mcl", "oracle") if variant == "full" else ("mcl",)
+            for loc in locs:
+                result = evaluate(agent, bench.replace(localisers=(loc,)), record="none")
+                name = "oracle" if loc == "oracle" else variant
+                row = {"seed": int(seed), "variant": name, "run_dir": str(run_dir)}
+                row.update({m: float(result.overall[m]) for m in METRICS})
+                rows.append(row)
+    out.mkdir(parents=True, exist_ok=True)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+    (out / "per_seed.csv").write_text(buf.getvalue())
+    header = (
+        f"# Belief ablation: {base.env_id}, seeds {list(seeds)}, zeroed {list(fields)}\n\n"
+        f"Config {config}, {base.n_timesteps} steps per run; suite {suite}"
+        f"{f' ({episodes} episodes per cell)' if episodes else ''}. 'oracle' is the full model "
+        "evaluated with the oracle localiser. Spread: sample std over seeds.\n\n"
+    )
+    (out / "summary.md").write_text(header + summarise(rows))
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    p = argparse.ArgumentParser(
+        prog="python -m agents.belief_ablation", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument("--config", required=True, help="PPO config (configs/ppo/ppo_<vehicle>-v1.yaml)")
+    p.add_argument("--env-id", default=None, help="its env id block (the only one if omitted)")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="training seeds")
+    p.add_argument("--suite", default="configs/benchmark/default.yaml", help="benchmark suite")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--fields", nargs="+", default=list(BELIEF_FIELDS), help="zeroed fields")
+    p.add_argument("--n-timesteps", type=int, default=None, help="override the step budget")
+    p.add_argument("--episodes", type=int, default=None, help="episodes per suite cell")
+    p.add_argument("--overwrite", action="store_true", help="retrain runs already there")
+    a = p.parse_args(argv)
+    run_ablation(a.config, a.seeds, a.suite, a.out, env_id=a.env_id, fields=a.fields,
+                 n_timesteps=a.n_timesteps, episodes=a.episodes, overwrite=a.overwrite)  # fmt: skip
+    print((Path(a.out) / "summary.md").read_text())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,25 @@
+# Tune the stop-turn-go follower (baselines/stop_turn_go.py) per vehicle on the v1 world's validation tracks
+# (drive and turn speeds, gains; differential only: it turns on the spot). One Ray Tune experiment per vehicle, 8 trials each, run one at a time (the same
+# budget for every baseline: see baselines_v1_*.yaml); a trial evaluates the follower on
+# configs/benchmark/validation.yaml (2 tracks x 3 seeds, MCL) and reports after each track
+# (ASHA drops a setting that is poor after the first). With 8 trials Optuna's TPE is still in
+# its random start-up phase (10 trials), so this is a seeded random search. Writes
+# sweeps/baselines_v1_stop_turn_go/best_<vehicle>.yaml: configs/baselines/<vehicle>.yaml with the best section.
+# Run: nice -n 10 mobrob sweep --config configs/sweep/baselines_v1_stop_turn_go.yaml --ray-cpus 1
+# (scripts/tune_baselines_v1.sh runs them all; results in docs/baselines_results.md).
+name: baselines_v1_stop_turn_go
+kind: baseline
+controller: stop_turn_go
+vehicles: [differential]
+env_id: mobrob_gym/PathFollow-v1
+suite: configs/benchmark/validation.yaml
+space:
+  cruise_speed: {uniform: [0.3, 1.0]}        # [m/s]
+  decel: {uniform: [0.3, 1.2]}               # [m/s^2]
+  turn_speed: {uniform: [0.8, 3.0]}          # [rad/s]
+  correction_gain: {uniform: [0.5, 3.0]}     # [1/s]
+  reaim_angle: {uniform: [0.15, 0.6]}        # [rad]
+search: {algorithm: optuna, num_samples: 8, seed: 0, max_concurrent: 1}
+scheduler: {kind: asha, grace_period: 1, reduction_factor: 2, max_t: 2}
+resources: {cpu: 1}
+score: {success_rate: 1.0, cross_track_rms: -0.1}
