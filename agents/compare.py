@@ -5,6 +5,12 @@
 ``best_ppo.gif`` / ``best_baseline.gif`` (the best PPO agent and the best baseline on the
 suite's first cell, same seed). Ranking: success rate (higher first), then cross-track RMS,
 then mean episode time (lower first).
+
+A suite with several localisers (``--localiser oracle mcl``) also gets, per localiser, the
+success rate and the cross-track RMS over that localiser's cells
+(:func:`by_localiser`): columns ``Success (oracle)``, ``XTE (oracle) [m]``, ... in
+LEADERBOARD.md and keys ``success_rate@oracle``, ``cross_track_rms@oracle``, ... in
+leaderboard.json, so a reader sees what localisation costs each agent.
 """
 
 from __future__ import annotations
@@ -14,7 +20,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from agents.evaluate import METRIC_KEYS, EpisodeRunner, EvalResult, evaluate, format_table
+from agents.evaluate import (
+    METRIC_KEYS,
+    EpisodeRunner,
+    EvalResult,
+    aggregate,
+    evaluate,
+    format_table,
+)
 from agents.fileio import atomic_write_json, atomic_write_text
 from agents.policies import Agent, load_agent
 from agents.report import (
@@ -26,7 +39,18 @@ from agents.report import (
 )
 from agents.suite import BenchmarkSuite
 
-__all__ = ["Comparison", "compare", "leaderboard_markdown", "rank", "sort_key"]
+__all__ = [
+    "LOCALISER_METRICS",
+    "Comparison",
+    "by_localiser",
+    "compare",
+    "leaderboard_markdown",
+    "rank",
+    "sort_key",
+]
+
+#: the metrics reported per localiser, with their column titles
+LOCALISER_METRICS = {"success_rate": "Success", "cross_track_rms": "XTE"}
 
 
 def _num(value: float, worst: float) -> float:
@@ -47,6 +71,21 @@ def rank(results: Sequence[EvalResult]) -> list[EvalResult]:
     return sorted(results, key=lambda r: sort_key(r.overall))
 
 
+def by_localiser(result: EvalResult) -> dict[str, float]:
+    """``{"success_rate@<loc>": ..., "cross_track_rms@<loc>": ...}`` for each localiser of
+    ``result``'s suite, over that localiser's episodes (NaN where it has none: skipped cells);
+    empty for a suite with one localiser (the overall columns say it)."""
+    locs = list(result.suite.localisers)
+    if len(locs) < 2:
+        return {}
+    out: dict[str, float] = {}
+    for loc in locs:
+        metrics = aggregate([e for e in result.episodes if e.localiser == loc])
+        for key in LOCALISER_METRICS:
+            out[f"{key}@{loc}"] = metrics[key]
+    return out
+
+
 def leaderboard_markdown(
     results: Sequence[EvalResult],
     suite: BenchmarkSuite,
@@ -64,15 +103,28 @@ def leaderboard_markdown(
         + (f"; scenarios {', '.join(suite.scenarios)}" if suite.scenarios else "")
         + f") x {suite.episodes} episodes, seeds {suite.base_seed}..."
         f"{suite.base_seed + suite.episodes - 1}; deterministic actions.",
-        "Ranked by success rate, then cross-track RMS, then episode time.",
+        "Ranked by success rate, then cross-track RMS, then episode time."
+        + (
+            " Success and XTE (cross-track RMS) per localiser: over that localiser's cells."
+            if len(suite.localisers) > 1
+            else ""
+        ),
         "",
+    ]
+    per_loc = [
+        f"{title} ({loc})" + (" [m]" if key == "cross_track_rms" else "")
+        for loc in (suite.localisers if len(suite.localisers) > 1 else ())
+        for key, title in LOCALISER_METRICS.items()
+    ]
+    lines += [
         "| Rank | Agent | Success | Cross-track RMS [m] | Episode time [s] | Collisions | "
-        "Return | Localisation RMSE [m] |",
-        "|---:|---|---:|---:|---:|---:|---:|---:|",
+        "Return | Localisation RMSE [m] |" + "".join(f" {c} |" for c in per_loc),
+        "|---:|---|---:|---:|---:|---:|---:|---:|" + "---:|" * len(per_loc),
     ]
     for i, r in enumerate(ranked, 1):
         m = r.overall
-        lines.append(f"| {i} | {r.agent} | " + " | ".join(_md(m[k]) for k in METRIC_KEYS) + " |")
+        cols = [_md(m[k]) for k in METRIC_KEYS] + [_md(v) for v in by_localiser(r).values()]
+        lines.append(f"| {i} | {r.agent} | " + " | ".join(cols) + " |")
     lines += ["", "## Per cell", ""]
     for r in ranked:
         lines += [f"### {r.agent}", "", "```", format_table(list(r.cells.items())), "```", ""]
@@ -159,7 +211,13 @@ def compare(
     atomic_write_json(
         out_dir / "leaderboard.json",
         [
-            {"rank": i, "agent": r.agent, "kind": by_name[r.agent].kind, **r.overall}
+            {
+                "rank": i,
+                "agent": r.agent,
+                "kind": by_name[r.agent].kind,
+                **r.overall,
+                **by_localiser(r),
+            }
             for i, r in enumerate(ranked, 1)
         ],
     )

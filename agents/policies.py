@@ -46,12 +46,13 @@ class Predictor(Protocol):
 
 
 def baseline_names() -> tuple[str, ...]:
-    """The classical followers' names (empty if the baselines package is not there)."""
+    """The classical followers' names, tuned and ``<name>:untuned`` (empty if the baselines
+    package is not there)."""
     try:
-        from baselines import CONTROLLER_NAMES
+        from baselines import BASELINE_NAMES
     except ImportError:
         return ()
-    return tuple(CONTROLLER_NAMES)
+    return tuple(BASELINE_NAMES)
 
 
 class Agent:

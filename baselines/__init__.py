@@ -16,7 +16,9 @@ unchanged. Controllers (:data:`CONTROLLER_NAMES`):
 - ``pure_pursuit``: regulated pure pursuit (Nav2);
 - ``stanley``: Stanley's front-axle law.
 
-Defaults per vehicle kind are in ``configs/baselines/<kind>.yaml``. This package imports only
+Defaults per vehicle kind (tuned on the v1 validation tracks) are in
+``configs/baselines/<kind>.yaml``; the hand-set ones by name, ``"pid:untuned"`` etc.
+(:data:`BASELINE_NAMES`, from ``configs/baselines/untuned/<kind>.yaml``). This package imports only
 ``mobrob_gym``'s public API (and numpy).
 """
 
@@ -26,6 +28,7 @@ from baselines.base import Controller, SpeedParams
 from baselines.pid_follower import PIDFollower, PIDParams
 from baselines.pure_pursuit import PurePursuit, PurePursuitParams
 from baselines.registry import (
+    BASELINE_NAMES,
     CONTROLLER_NAMES,
     CONTROLLERS,
     applies_to,
@@ -37,6 +40,7 @@ from baselines.steering import SteeringBehaviour, SteeringParams
 from baselines.stop_turn_go import StopTurnGo, StopTurnGoParams
 
 __all__ = [
+    "BASELINE_NAMES",
     "CONTROLLERS",
     "CONTROLLER_NAMES",
     "Controller",

@@ -4,6 +4,12 @@ The defaults of each controller's parameters (its ``Params`` dataclass) are over
 ``configs/baselines/<vehicle kind>.yaml`` (one mapping per controller name), then by the
 keyword arguments given to :func:`make_controller`. An unknown controller name or parameter
 raises ``ValueError`` naming the closest valid one.
+
+Those files hold the parameters tuned per vehicle on the v1 world's validation tracks
+(``configs/sweep/baselines_v1_*.yaml``, docs/baselines_results.md). The hand-set parameters
+they replaced stay reachable by name: ``"pid:untuned"`` is the ``pid`` controller with
+``configs/baselines/untuned/<vehicle kind>.yaml`` (a variant, :data:`VARIANTS`), so tuned and
+untuned followers can be compared side by side. :data:`BASELINE_NAMES` lists every name.
 """
 
 from __future__ import annotations
@@ -24,9 +30,11 @@ if TYPE_CHECKING:
     from mobrob_gym.world.vehicle_base import VehicleSpec
 
 __all__ = [
+    "BASELINE_NAMES",
     "CONFIG_DIR",
     "CONTROLLERS",
     "CONTROLLER_NAMES",
+    "VARIANTS",
     "applies_to",
     "default_params",
     "describe_env",
@@ -40,6 +48,13 @@ CONTROLLER_NAMES: tuple[str, ...] = tuple(CONTROLLERS)
 
 #: where the per-vehicle defaults live (the repository's configs/baselines/)
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "baselines"
+#: named parameter sets besides the tuned defaults: ``"<controller>:<variant>"`` reads
+#: ``CONFIG_DIR / <variant> / <vehicle kind>.yaml``
+VARIANTS: tuple[str, ...] = ("untuned",)
+#: every baseline name: the controllers (tuned defaults) and their variants
+BASELINE_NAMES: tuple[str, ...] = CONTROLLER_NAMES + tuple(
+    f"{name}:{variant}" for variant in VARIANTS for name in CONTROLLER_NAMES
+)
 
 
 def describe_env(env: Any) -> Any:
@@ -62,24 +77,30 @@ def describe_env(env: Any) -> Any:
 
 
 def applies_to(name: str, vehicle: VehicleSpec) -> bool:
-    """Whether controller ``name`` can drive ``vehicle`` (a ``VehicleSpec``)."""
-    _check_name(name)
-    return name != "stop_turn_go" or bool(vehicle.can_turn_in_place)
+    """Whether controller ``name`` (or a variant of it) can drive ``vehicle``."""
+    base, _ = _check_name(name)
+    return base != "stop_turn_go" or bool(vehicle.can_turn_in_place)
 
 
-def _check_name(name: str) -> None:
-    if name not in CONTROLLERS:
-        raise ValueError(f"unknown controller {name!r}" + closest_key_hint(str(name), CONTROLLERS))
+def _check_name(name: str) -> tuple[str, str | None]:
+    """``(controller, variant or None)`` of a baseline name, else ``ValueError``."""
+    base, _, variant = str(name).partition(":")
+    if base not in CONTROLLERS or (variant and variant not in VARIANTS) or name == f"{base}:":
+        raise ValueError(
+            f"unknown controller {name!r}" + closest_key_hint(str(name), BASELINE_NAMES)
+        )
+    return base, variant or None
 
 
 def default_params(name: str, kind: str, config: str | Path | Mapping | None = None) -> Any:
     """Controller ``name``'s parameters for vehicle ``kind``: dataclass defaults overridden by
     the vehicle's YAML (``config``: another YAML file, or a mapping of controller names to
-    parameter mappings, replaces ``configs/baselines/<kind>.yaml``)."""
-    _check_name(name)
+    parameter mappings, replaces ``configs/baselines/<kind>.yaml``; a variant name
+    ``"pid:untuned"`` reads ``configs/baselines/untuned/<kind>.yaml``)."""
+    name, variant = _check_name(name)
     cls = CONTROLLERS[name]
     if config is None:
-        path = CONFIG_DIR / f"{kind}.yaml"
+        path = (CONFIG_DIR / variant if variant else CONFIG_DIR) / f"{kind}.yaml"
         data: Mapping = load_yaml(path) if path.is_file() else {}
         where = str(path)
     elif isinstance(config, Mapping):
@@ -101,8 +122,9 @@ def make_controller(
     """Build controller ``name`` for ``env``.
 
     Args:
-        name: one of :data:`CONTROLLER_NAMES` (``stop_turn_go``, ``pid``, ``steering``,
-            ``pure_pursuit``, ``stanley``).
+        name: one of :data:`BASELINE_NAMES`: a controller (``stop_turn_go``, ``pid``,
+            ``steering``, ``pure_pursuit``, ``stanley``) with its tuned defaults, or a variant
+            such as ``pid:untuned`` (the hand-set parameters).
         env: a Gymnasium env (wrapped or not), an SB3 VecEnv, or an ``EnvDescription``; its
             vehicle geometry and limits and its observation layout are read through
             ``mobrob_gym.describe``.
@@ -115,9 +137,9 @@ def make_controller(
             parameter value, or a controller that does not apply to the vehicle
             (``stop_turn_go`` needs a vehicle that turns on the spot).
     """
-    _check_name(name)
+    base, _ = _check_name(name)
     description = describe_env(env)
     p = default_params(name, str(description.vehicle.kind), config)
     if params:
         p = replace_nested(p, params, where=name)
-    return CONTROLLERS[name](description, p)
+    return CONTROLLERS[base](description, p)

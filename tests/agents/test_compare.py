@@ -85,3 +85,33 @@ def test_video_command(tmp_path):
     assert rc == 0
     frames = iio.imread(out, index=None)
     assert frames.shape[0] == 6 and frames.shape[1:3] == (128, 128)
+
+
+def test_compare_columns_per_localiser_with_tuned_and_untuned(tmp_path):
+    from agents.compare import by_localiser, compare
+    from agents.suite import load_suite
+
+    suite = load_suite(SUITE).replace(
+        env_id="mobrob_gym/PathFollow-v1", localisers=("oracle", "mcl"), episodes=2,
+        max_episode_steps=60,
+    )  # fmt: skip
+    out = compare(["pid", "pid:untuned"], suite, tmp_path / "r", video=False)
+    board = json.loads((tmp_path / "r" / "leaderboard.json").read_text())
+    assert {row["agent"] for row in board} == {"pid", "pid:untuned"}
+    for row, result in zip(board, out.results, strict=True):
+        for loc in ("oracle", "mcl"):
+            eps = [e for e in result.episodes if e.localiser == loc]
+            assert len(eps) == 2
+            assert row[f"success_rate@{loc}"] == sum(e.success for e in eps) / 2
+            assert row[f"cross_track_rms@{loc}"] == sum(e.cross_track_rms for e in eps) / 2
+        # equal episodes per localiser: the overall figure is their mean
+        mean = (row["cross_track_rms@oracle"] + row["cross_track_rms@mcl"]) / 2
+        assert abs(row["cross_track_rms"] - mean) < 1e-12
+    md = (tmp_path / "r" / "LEADERBOARD.md").read_text()
+    head = next(line for line in md.splitlines() if line.startswith("| Rank |"))
+    for col in ("Success (oracle)", "XTE (oracle) [m]", "Success (mcl)", "XTE (mcl) [m]"):
+        assert col in head
+    row_line = next(line for line in md.splitlines() if line.startswith("| 1 |"))
+    assert row_line.count("|") == head.count("|")
+    one = load_suite(SUITE).replace(episodes=1, max_episode_steps=20)
+    assert by_localiser(compare(["pid"], one, tmp_path / "s", video=False).results[0]) == {}
