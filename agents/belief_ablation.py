@@ -164,6 +164,7 @@ def run_ablation(
     fields: Sequence[str] = BELIEF_FIELDS,
     n_timesteps: int | None = None,
     episodes: int | None = None,
+    max_episode_steps: int | None = None,
     overwrite: bool = False,
 ) -> list[dict[str, Any]]:
     """Train full and ablated models for each seed, evaluate them (module docstring); returns
@@ -180,7 +181,9 @@ def run_ablation(
     base = load_ppo_config(config, env_id)
     if n_timesteps is not None:
         base = base.replace(n_timesteps=int(n_timesteps))
-    bench = with_env_id(load_suite(suite), base.env_id).replace(episodes=episodes)
+    bench = with_env_id(load_suite(suite), base.env_id).replace(
+        episodes=episodes, max_episode_steps=max_episode_steps
+    )
 
     rows: list[dict[str, Any]] = []
     for seed in seeds:
@@ -206,7 +209,7 @@ def run_ablation(
     header = (
         f"# Belief ablation: {base.env_id}, seeds {list(seeds)}, zeroed {list(fields)}\n\n"
         f"Config {config}, {base.n_timesteps} steps per run; suite {suite}"
-        f"{f' ({episodes} episodes per cell)' if episodes else ''}. 'oracle' is the full model "
+        f"{f' ({episodes} episode(s) per cell)' if episodes else ''}. 'oracle' is the full model "
         "evaluated with the oracle localiser. Spread: sample std over seeds.\n\n"
     )
     (out / "summary.md").write_text(header + summarise(rows))
@@ -225,10 +228,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--fields", nargs="+", default=list(BELIEF_FIELDS), help="zeroed fields")
     p.add_argument("--n-timesteps", type=int, default=None, help="override the step budget")
     p.add_argument("--episodes", type=int, default=None, help="episodes per suite cell")
+    p.add_argument("--max-episode-steps", type=int, default=None, help="suite step limit")
     p.add_argument("--overwrite", action="store_true", help="retrain runs already there")
     a = p.parse_args(argv)
     run_ablation(a.config, a.seeds, a.suite, a.out, env_id=a.env_id, fields=a.fields,
-                 n_timesteps=a.n_timesteps, episodes=a.episodes, overwrite=a.overwrite)  # fmt: skip
+                 n_timesteps=a.n_timesteps, episodes=a.episodes,
+                 max_episode_steps=a.max_episode_steps, overwrite=a.overwrite)  # fmt: skip
     print((Path(a.out) / "summary.md").read_text())
 
 

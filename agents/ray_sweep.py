@@ -12,6 +12,8 @@ Output folder (default ``sweeps/<name>/``)::
 
 A PPO trial reports after every evaluation on the suite (``eval_freq``); a baseline trial after
 every cell of the suite (the metrics so far). ASHA compares trials at equal report counts.
+A baseline's best is picked among the trials that ran every cell of the suite (a trial that ASHA
+stopped early scored on fewer episodes); a PPO trial's score is its best evaluation.
 A trial that raises is recorded with its error; the others go on. An interrupted sweep
 (Ctrl-C) keeps Tune's state in ``tune*/``; ``--resume`` continues it with
 ``Tuner.restore`` (unfinished trials are started again; ``--retry-errored`` also reruns the
@@ -279,7 +281,10 @@ def _rows(results: Any, sweep: SweepConfig, name: str, vehicle: str | None, out:
         df = result.metrics_dataframe
         best: dict[str, Any] = {}
         if df is not None and METRIC in df and len(df):
-            best = df.loc[df[METRIC].idxmax()].to_dict()
+            # ppo: the best evaluation (the best checkpoint); baseline: the last report, the
+            # metrics over every cell it ran (an earlier one covers fewer episodes)
+            at = df[METRIC].idxmax() if sweep.kind == "ppo" else df.index[-1]
+            best = df.loc[at].to_dict()
         error = None
         if result.error is not None:
             text = str(result.error).strip().splitlines()
@@ -313,6 +318,9 @@ def _write_best(sweep: SweepConfig, rows: list[dict[str, Any]], vehicle: str | N
     ok = [r for r in rows if r["status"] == "ok" and not math.isnan(float(r[METRIC]))]
     if not ok:
         return None
+    if sweep.kind == "baseline":  # compare like with like: the trials that ran every cell
+        most = max(int(r["reports"]) for r in ok)
+        ok = [r for r in ok if int(r["reports"]) == most]
     best = max(ok, key=lambda r: r[METRIC])
     params = {k[len("param/") :]: v for k, v in best.items() if k.startswith("param/")}
     header = (

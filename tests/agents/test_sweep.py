@@ -72,3 +72,39 @@ def test_help_of_the_ray_commands(command, capsys):
     assert exc.value.code == 0
     out = capsys.readouterr().out
     assert "--ray-address" in out and "(default:" in out
+
+
+def test_shipped_baseline_sweeps_cover_every_tunable_baseline_on_v1():
+    from baselines import CONTROLLER_NAMES, default_params
+
+    v1 = {
+        load_sweep(p).controller: load_sweep(p)
+        for p in SWEEPS
+        if p.stem.startswith("baselines_v1_")
+    }
+    assert set(v1) == set(CONTROLLER_NAMES)
+    budgets = {(s.num_samples, s.max_concurrent, s.suite, s.env_id) for s in v1.values()}
+    assert len(budgets) == 1  # the same budget for every baseline
+    for name, sweep in v1.items():
+        assert sweep.env_id.endswith("-v1") and "validation" in sweep.suite
+        params = default_params(name, "differential")
+        for key in sweep.space:  # every tuned key is a parameter of the controller
+            assert hasattr(params, key), (name, key)
+
+
+def test_baseline_best_is_picked_among_trials_that_ran_every_cell(tmp_path):
+    from agents.ray_sweep import _write_best
+
+    sweep = load_sweep(repo_root() / "configs" / "sweep" / "baselines_v1_pid.yaml")
+    rows = [  # a trial stopped by ASHA after one track scores higher on its 3 episodes
+        {"trial_id": "a", "status": "ok", "score": 0.9, "reports": 1, "param/kp": 1.0},
+        {"trial_id": "b", "status": "ok", "score": 0.5, "reports": 2, "param/kp": 2.0},
+        {"trial_id": "c", "status": "ok", "score": 0.4, "reports": 2, "param/kp": 3.0},
+        {"trial_id": "d", "status": "error", "score": 1.0, "reports": 2, "param/kp": 4.0},
+    ]
+    path = _write_best(sweep, rows, "differential", tmp_path)
+    text = path.read_text()
+    assert text.startswith("# Best trial b ")
+    import yaml
+
+    assert yaml.safe_load(text)["pid"]["kp"] == 2.0

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The belief ablation on v1 (agents/belief_ablation.py): per vehicle and training seed, the
+# full PPO model and the same config with loc_std and ess_fraction zeroed in the policy's
+# observation (mobrob.zero_obs_fields), both evaluated on the held-out benchmark tracks under
+# MCL, and the full one under the oracle; mean, std over seeds and the paired effect size in
+# reports/belief_ablation_<vehicle>/summary.md. 3 seeds x 2 trainings of ~17 min each: about
+# 1 h 45 min per vehicle on the 2-core machine.
+#   scripts/belief_ablation_v1.sh ackermann                     # seeds 0 1 2
+#   scripts/belief_ablation_v1.sh ackermann --seeds 0 1 2 3 4
+#   scripts/belief_ablation_v1.sh differential --n-timesteps 4096 --episodes 1 --out /tmp/x  # smoke
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python}
+v=${1:?usage: scripts/belief_ablation_v1.sh VEHICLE [options of python -m agents.belief_ablation]}
+shift
+nice -n 10 "$PY" -m agents.belief_ablation --config "configs/ppo/ppo_${v}-v1.yaml" \
+  --suite configs/benchmark/default.yaml --out "reports/belief_ablation_${v}" "$@"

@@ -1,0 +1,116 @@
+"""Collect the v1 baseline sweeps into configs/baselines/<vehicle>.yaml and a results table.
+
+After ``scripts/tune_baselines_v1.sh``: for every ``sweeps/baselines_v1_<controller>/`` and
+vehicle, the best trial among those that ran the whole validation suite (``metrics.json`` in
+its folder: every cell; a trial that ASHA stopped after the first track has none) by the
+sweep's score, its controller section written into ``configs/baselines/<vehicle>.yaml`` (the
+other sections kept), and a Markdown table of every controller's trials and best values on
+stdout (for docs/baselines_results.md)::
+
+    python scripts/collect_tuned_baselines.py [--sweeps sweeps] [--commit HASH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from agents.sweep import load_sweep, score_of  # noqa: E402
+from baselines.registry import CONFIG_DIR, CONTROLLER_NAMES  # noqa: E402
+
+VEHICLES = ("differential", "tricycle_front", "tricycle_rear", "ackermann")
+
+
+def best_trials(sweep_dir: Path, score: dict[str, float]) -> dict[str, dict]:
+    """vehicle -> {"params": section, "metrics": ..., "score": ..., "trials": n, "complete": k}."""
+    rows = list(csv.DictReader((sweep_dir / "trials.csv").open()))
+    out: dict[str, dict] = {}
+    for vehicle in sorted({r["vehicle"] for r in rows}):
+        mine = [r for r in rows if r["vehicle"] == vehicle]
+        done = []
+        for r in mine:
+            run = sweep_dir / "trials" / r["trial_id"]
+            if r["status"] == "ok" and (run / "metrics.json").is_file():
+                metrics = json.loads((run / "metrics.json").read_text())
+                params = yaml.safe_load((run / "params.yaml").read_text())
+                done.append((score_of(metrics, score), r["trial_id"], metrics, params))
+        if not done:
+            continue
+        s, trial, metrics, params = max(done, key=lambda t: t[0])
+        out[vehicle] = {"score": s, "trial": trial, "metrics": metrics, "config": params,
+                        "trials": len(mine), "complete": len(done)}  # fmt: skip
+    return out
+
+
+def _value(v):
+    return v
+
+
+def write_config(vehicle: str, sections: dict[str, dict], note: str) -> Path:
+    """configs/baselines/<vehicle>.yaml with the tuned sections (the others from untuned/)."""
+    untuned = yaml.safe_load((CONFIG_DIR / "untuned" / f"{vehicle}.yaml").read_text())
+    lines = [
+        f"# Defaults of the classical followers for the {vehicle} vehicle, tuned on the v1",
+        "# world's validation tracks (configs/sweep/baselines_v1_<controller>.yaml, 8 trials per",
+        f"# controller; {note}; docs/baselines_results.md). The hand-set ones:",
+        "# configs/baselines/untuned/ (names pid:untuned, ...). Each section overrides the",
+        "# controller's Params dataclass; units as documented there.",
+    ]
+    for name in untuned:
+        section = {k: v for k, v in (sections.get(name) or untuned[name]).items() if k != "safety"}
+        lines.append(f"{name}:")
+        for key, value in section.items():
+            lines.append(f"  {key}: {_value(value)}")
+        if "safety" in untuned[name]:
+            lines.append("  safety:")
+            for key, value in untuned[name]["safety"].items():
+                lines.append(f"    {key}: {_value(value)}")
+    path = CONFIG_DIR / f"{vehicle}.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--sweeps", default=str(ROOT / "sweeps"), help="the sweeps' folder")
+    p.add_argument("--commit", default="?", help="the commit the sweeps ran on (for the note)")
+    a = p.parse_args()
+    found: dict[str, dict[str, dict]] = {}
+    for name in CONTROLLER_NAMES:
+        d = Path(a.sweeps) / f"baselines_v1_{name}"
+        if (d / "trials.csv").is_file():
+            sweep = load_sweep(ROOT / "configs" / "sweep" / f"baselines_v1_{name}.yaml")
+            found[name] = best_trials(d, dict(sweep.score))
+    print("| vehicle | baseline | trials (complete) | score | success | XTE RMS [m] | "
+          "collisions | return | best values |")  # fmt: skip
+    print("|---|---|---:|---:|---:|---:|---:|---:|---|")
+    for vehicle in VEHICLES:
+        sections = {}
+        for name, per_vehicle in found.items():
+            b = per_vehicle.get(vehicle)
+            if b is None:
+                continue
+            section = dict(b["config"][name])
+            sections[name] = section
+            sweep = load_sweep(ROOT / "configs" / "sweep" / f"baselines_v1_{name}.yaml")
+            tuned = ", ".join(f"{k} {section[k]:.3g}" for k in sweep.space)
+            m = b["metrics"]
+            xte = m["cross_track_rms"]
+            print(f"| {vehicle} | {name} | {b['trials']} ({b['complete']}) | {b['score']:.3f} | "
+                  f"{m['success_rate']:.3f} | {xte if math.isnan(xte) else round(xte, 3)} | "
+                  f"{m['collision_rate']:.3f} | {m['mean_return']:.1f} | {tuned} |")  # fmt: skip
+        if sections:
+            write_config(vehicle, sections, f"commit {a.commit}")
+
+
+if __name__ == "__main__":
+    main()
