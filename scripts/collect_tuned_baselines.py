@@ -1,8 +1,8 @@
 """Collect the v1 baseline sweeps into configs/baselines/<vehicle>.yaml and a results table.
 
 After ``scripts/tune_baselines_v1.sh``: for every ``sweeps/baselines_v1_<controller>/`` and
-vehicle, the best trial among those that ran the whole validation suite (``metrics.json`` in
-its folder: every cell; a trial that ASHA stopped after the first track has none) by the
+vehicle, the best trial among those that ran the whole validation suite (by
+its last Tune report: every cell; ASHA stops a poor trial after the first track) by the
 sweep's score, its controller section written into ``configs/baselines/<vehicle>.yaml`` (the
 other sections kept), and a Markdown table of every controller's trials and best values on
 stdout (for docs/baselines_results.md)::
@@ -30,24 +30,39 @@ from baselines.registry import CONFIG_DIR, CONTROLLER_NAMES  # noqa: E402
 VEHICLES = ("differential", "tricycle_front", "tricycle_rear", "ackermann")
 
 
+def _last_reports(sweep_dir: Path, vehicle: str) -> dict[str, dict]:
+    """trial id -> its last Tune report (the metrics over every cell it ran)."""
+    out = {}
+    for result in (sweep_dir / f"tune_{vehicle}").glob("*/result.json"):
+        lines = [ln for ln in result.read_text().splitlines() if ln.strip()]
+        if lines:
+            last = json.loads(lines[-1])
+            out[str(last["trial_id"])] = last
+    return out
+
+
 def best_trials(sweep_dir: Path, score: dict[str, float]) -> dict[str, dict]:
-    """vehicle -> {"params": section, "metrics": ..., "score": ..., "trials": n, "complete": k}."""
+    """vehicle -> the best complete trial: ``score``, ``trial``, ``metrics`` (its last report,
+    over the whole suite), ``config`` (the baselines mapping it ran), ``trials``, ``complete``.
+    A trial is complete when its last report covers as many episodes as any trial's."""
     rows = list(csv.DictReader((sweep_dir / "trials.csv").open()))
     out: dict[str, dict] = {}
     for vehicle in sorted({r["vehicle"] for r in rows}):
-        mine = [r for r in rows if r["vehicle"] == vehicle]
-        done = []
-        for r in mine:
-            run = sweep_dir / "trials" / r["trial_id"]
-            if r["status"] == "ok" and (run / "metrics.json").is_file():
-                metrics = json.loads((run / "metrics.json").read_text())
-                params = yaml.safe_load((run / "params.yaml").read_text())
-                done.append((score_of(metrics, score), r["trial_id"], metrics, params))
-        if not done:
+        mine = [r for r in rows if r["vehicle"] == vehicle and r["status"] == "ok"]
+        last = _last_reports(sweep_dir, vehicle)
+        reports = [last[r["trial_id"]] for r in mine if r["trial_id"] in last]
+        if not reports:
             continue
+        most = max(int(m["episodes"]) for m in reports)
+        done = []
+        for m in reports:
+            if int(m["episodes"]) == most:
+                params = yaml.safe_load((sweep_dir / "trials" / m["trial_id"] / "params.yaml").read_text())
+                done.append((score_of(m, score), m["trial_id"], m, params))
         s, trial, metrics, params = max(done, key=lambda t: t[0])
         out[vehicle] = {"score": s, "trial": trial, "metrics": metrics, "config": params,
-                        "trials": len(mine), "complete": len(done)}  # fmt: skip
+                        "trials": len([r for r in rows if r["vehicle"] == vehicle]),
+                        "complete": len(done), "episodes": most}  # fmt: skip
     return out
 
 

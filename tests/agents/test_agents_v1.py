@@ -158,3 +158,23 @@ def test_summarise_reports_paired_differences_with_spread() -> None:
     assert "| full − ablated | success_rate | 0.200 | 0.100 | 2.00 | 3 |" in text
     assert "| full | 0.900 ± 0.100 |" in text
     assert "| full − oracle | success_rate | -0.067 |" in text
+
+
+@pytest.mark.parametrize("vehicle", sorted(V1_CONFIGS))
+def test_shipped_v1_models_load_act_and_match_their_config(vehicle: str) -> None:
+    """models/ppo_<vehicle>-v1/ (scripts/train_v1.sh): skipped until the model is trained."""
+    from agents.policies import load_agent
+    from agents.ppo_config import ppo_config_to_yaml
+
+    run = repo_root() / "models" / f"ppo_{vehicle}-v1"
+    if not (run / "model.zip").is_file():
+        pytest.skip(f"{run} is not trained yet (scripts/train_v1.sh {vehicle})")
+    committed = load_ppo_config(V1_CONFIGS[vehicle])
+    shipped = load_ppo_config(run / "config.yaml")
+    assert ppo_config_to_yaml(shipped) == ppo_config_to_yaml(committed)
+    assert (run / "vecnormalize.pkl").is_file() and (run / "progress.csv").is_file()
+    env = gym.make(committed.env_id)
+    obs, _ = env.reset(seed=0)
+    action, _ = load_agent(str(run)).policy_for(env).predict(obs, deterministic=True)
+    assert env.action_space.contains(np.asarray(action, dtype=np.float32))
+    env.close()

@@ -59,10 +59,12 @@ def test_on_the_path_drives_straight(name: str, kind: str) -> None:
 )
 def test_bend_turns_left_and_slows(name: str, kind: str) -> None:
     desc = make_description(kind)
-    straight, _ = make_controller(name, desc).predict(
+    # a bend of 0.6 m radius, tighter than the radius below which the speed law slows
+    kw = {"regulated_min_radius": 1.0}
+    straight, _ = make_controller(name, desc, **kw).predict(
         synthetic_obs(desc.layout, LINE, (0.0, 0.0, 0.0), speed=0.4)
     )
-    bend, _ = make_controller(name, desc).predict(
+    bend, _ = make_controller(name, desc, **kw).predict(
         synthetic_obs(desc.layout, _circle(0.6), (0.0, 0.0, 0.0), speed=0.4)
     )
     assert _yaw_sign(bend, kind) == 1.0

@@ -163,7 +163,8 @@ def test_without_a_scan_field_the_actions_are_the_followers_own(name, kind):
 
 
 # sha256 (first 16 hex digits) of the float32 actions of 60 steps on the half-size s_curve of
-# each v0 id (seed 3), recorded with main's followers before the safety stop existed.
+# each v0 id (seed 3), recorded with main's followers before the safety stop existed (with
+# the hand-set parameters: now the "<name>:untuned" followers, bit for bit).
 V0_ACTIONS = {
     ("stop_turn_go", "differential"): "c261ae26351d3b54",
     ("pid", "differential"): "f8a0b0b6e6ff548a",
@@ -198,7 +199,7 @@ def test_v0_episode_actions_are_the_recorded_ones(kind):
         if not applies_to(name, mobrob_gym.describe(env).vehicle):
             env.close()
             continue
-        ctrl = make_controller(name, env)
+        ctrl = make_controller(f"{name}:untuned", env)  # the hand-set parameters
         assert ctrl.params.safety.enabled and not ctrl.safety.active
         obs, _ = env.reset(seed=3)
         actions = []
