@@ -57,7 +57,8 @@ def best_trials(sweep_dir: Path, score: dict[str, float]) -> dict[str, dict]:
         done = []
         for m in reports:
             if int(m["episodes"]) == most:
-                params = yaml.safe_load((sweep_dir / "trials" / m["trial_id"] / "params.yaml").read_text())
+                run = sweep_dir / "trials" / m["trial_id"]
+                params = yaml.safe_load((run / "params.yaml").read_text())
                 done.append((score_of(m, score), m["trial_id"], m, params))
         s, trial, metrics, params = max(done, key=lambda t: t[0])
         out[vehicle] = {"score": s, "trial": trial, "metrics": metrics, "config": params,
