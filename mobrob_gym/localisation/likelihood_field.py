@@ -50,6 +50,7 @@ __all__ = [
     "field_key",
     "likelihood_field_for",
     "stamp_wall_distances",
+    "stamp_wall_distances_tiled",
 ]
 
 MAX_CELLS = 20_000_000  # cells of one field [-] (about 240 MB kept, 500 MB while built)
@@ -85,6 +86,90 @@ def stamp_wall_distances(
                 if e < row[ix]:
                     row[ix] = e
     dist[:, :] = np.sqrt(d2)
+
+
+_TILE = 8  # cells per side of the tiles that prune the walls in stamp_wall_distances_tiled [-]
+_PRUNE_GUARD = 1e-9  # [m] a wall is pruned only when this much farther (float rounding)
+
+
+@kernel
+def stamp_wall_distances_tiled(
+    walls: np.ndarray,
+    sx0: float,
+    sy0: float,
+    res: float,
+    cap: float,
+    dist: np.ndarray,
+    tile: int,
+    keep: np.ndarray,
+    near: np.ndarray,
+) -> None:
+    """``dist[iy, ix]`` = :func:`stamp_wall_distances` of a ``dist`` filled with ``cap`` (the
+    same floats: the square root of the least of ``cap**2`` and the squared distances),
+    visiting per cell only the walls that can be its nearest. Per ``tile`` x ``tile`` block
+    of cells, with ``c`` the centre and ``h`` the half-diagonal of the block's cell centres
+    (a distance moves by at most ``h`` inside the block): a wall whose bounding box lies
+    farther than ``cap + h`` from ``c``, or whose distance from ``c`` less ``h`` exceeds the
+    least distance from ``c`` plus ``h``, is farther from every cell of the block than
+    ``cap`` or than another wall, and is skipped. ``keep`` (W,) int64 and ``near`` (W,)
+    float64: work space."""
+    ny, nx = dist.shape
+    n_walls = walls.shape[0]
+    cap2 = cap * cap
+    for ty in range(0, ny, tile):
+        ty1 = min(ny, ty + tile)
+        for tx in range(0, nx, tile):
+            tx1 = min(nx, tx + tile)
+            # the block's cell centres: a rectangle of centre (cx, cy), half-diagonal h
+            lx = sx0 + (tx + 0.5) * res
+            hx = sx0 + (tx1 - 0.5) * res
+            ly = sy0 + (ty + 0.5) * res
+            hy = sy0 + (ty1 - 0.5) * res
+            cx = 0.5 * (lx + hx)
+            cy = 0.5 * (ly + hy)
+            h = 0.5 * math.hypot(hx - lx, hy - ly) + _PRUNE_GUARD
+            reach = cap + h + _PRUNE_GUARD
+            upper = reach  # no wall nearer: every cell of the block keeps cap
+            n_near = 0
+            for w in range(n_walls):
+                ax, ay, bx, by = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
+                gx = max(min(ax, bx) - cx, cx - max(ax, bx), 0.0)
+                gy = max(min(ay, by) - cy, cy - max(ay, by), 0.0)
+                if gx > reach or gy > reach or gx * gx + gy * gy > reach * reach:
+                    continue  # the bounding box: farther than cap from every cell
+                dx, dy = bx - ax, by - ay
+                length2 = dx * dx + dy * dy
+                inv = 1.0 / length2 if length2 > 0.0 else 0.0
+                rx, ry = cx - ax, cy - ay
+                t = min(max((rx * dx + ry * dy) * inv, 0.0), 1.0)
+                d = math.hypot(rx - t * dx, ry - t * dy)
+                keep[n_near] = w
+                near[n_near] = d
+                n_near += 1
+                if d + h < upper:
+                    upper = d + h
+            n_keep = 0
+            for q in range(n_near):
+                if near[q] - h <= upper:
+                    keep[n_keep] = keep[q]
+                    n_keep += 1
+            for iy in range(ty, ty1):
+                for ix in range(tx, tx1):
+                    best = cap2
+                    for q in range(n_keep):
+                        w = keep[q]
+                        ax, ay = walls[w, 0], walls[w, 1]
+                        dx, dy = walls[w, 2] - ax, walls[w, 3] - ay
+                        length2 = dx * dx + dy * dy
+                        inv = 1.0 / length2 if length2 > 0.0 else 0.0
+                        rx = sx0 + (ix + 0.5) * res - ax
+                        ry = sy0 + (iy + 0.5) * res - ay
+                        t = min(max((rx * dx + ry * dy) * inv, 0.0), 1.0)
+                        ex, ey = rx - t * dx, ry - t * dy
+                        e = ex * ex + ey * ey
+                        if e < best:
+                            best = e
+                    dist[iy, ix] = math.sqrt(best)
 
 
 def _as_walls(walls: np.ndarray) -> np.ndarray:
@@ -202,8 +287,12 @@ class LikelihoodField:
         dist = np.full((ny, nx), cap)
         if ix1 <= ix0 or iy1 <= iy0:
             return dist, (0, 0, 0, 0)
-        sub = np.full((iy1 - iy0, ix1 - ix0), cap)
-        stamp_wall_distances(walls, x0 + ix0 * res, y0 + iy0 * res, res, cap, sub)
+        sub = np.empty((iy1 - iy0, ix1 - ix0))
+        keep = np.empty(walls.shape[0], dtype=np.int64)
+        near = np.empty(walls.shape[0])
+        stamp_wall_distances_tiled(
+            walls, x0 + ix0 * res, y0 + iy0 * res, res, cap, sub, _TILE, keep, near
+        )
         dist[iy0:iy1, ix0:ix1] = sub
         return dist, (iy0, iy1, ix0, ix1)
 

@@ -31,8 +31,9 @@ import numpy as np
 
 from mobrob_gym.config import check_in_range, check_nonneg, check_positive
 from mobrob_gym.world.map_geometry import point_segment_distance
+from mobrob_gym.world.map_index import IndexedFreeTest, SegmentGrid
 from mobrob_gym.world.map_model import Map
-from mobrob_gym.world.placement_kernels import FreeTest, boxes_containing
+from mobrob_gym.world.placement_kernels import boxes_containing
 
 __all__ = ["Clutter", "ClutterConfig", "place_clutter"]
 
@@ -41,6 +42,7 @@ __all__ = ["Clutter", "ClutterConfig", "place_clutter"]
 _BATCHES = (64, 256, 1024, 1216)
 _BOX_SHARE = 8  # one box candidate in this many of a draw gets the outline test [-]
 _REACH = 3.0  # candidate centres lie up to this far beyond the path clearance [m]
+_REACH_MARGIN = 0.01  # the distance grids reach this far beyond their thresholds [m]
 
 
 def _check_range(name: str, value: object, unit: str) -> tuple[float, float]:
@@ -157,7 +159,13 @@ def place_clutter(
         return Clutter.empty()
     walls = np.asarray(world_map.walls, dtype=np.float64)
     ends = walls.reshape(-1, 2)
-    is_free = FreeTest(world_map)  # world_map.is_free, compiled
+    # world_map.is_free, compiled and indexed; the distances to the path and the walls
+    # through grids whose reach lies beyond every threshold they are compared with, so the
+    # answers are the full scans' (mobrob_gym.world.map_index)
+    is_free = IndexedFreeTest(world_map, reach=cfg.wall_gap)
+    reach = max(cfg.cylinder_radius[1], 0.5 * cfg.box_side[1]) + _REACH_MARGIN
+    to_path = SegmentGrid(_segs(centre), cfg.path_clearance + reach).nearest
+    to_walls = SegmentGrid(walls, cfg.wall_gap + reach).nearest
     start = np.asarray(start_xy, dtype=np.float64).reshape(2)
     placed = np.zeros((0, 3))  # circumscribed circles
     boxes, circles = [], []
@@ -165,7 +173,6 @@ def place_clutter(
     seg = np.diff(centre, axis=0)
     seg_len = np.hypot(seg[:, 0], seg[:, 1])
     cum = np.concatenate(([0.0], np.cumsum(seg_len)))
-    path_segs = _segs(centre)
     for cyl in kinds:
         for n in _BATCHES:
             c = _beside(centre, seg, seg_len, cum, rng, cfg.path_clearance, n)
@@ -187,12 +194,12 @@ def place_clutter(
                 ok &= np.all(dist - placed[None, :, 2] - reach[:, None] >= cfg.gap, axis=1)
             idx = np.flatnonzero(ok)
             if idx.size:
-                near = point_segment_distance(c[idx], path_segs) - inner[idx]
+                near = to_path(c[idx]) - inner[idx]
                 idx = idx[near >= cfg.path_clearance]
             if idx.size:
                 idx = idx[is_free(c[idx], 0.0)]
             if idx.size and cyl:
-                clear = point_segment_distance(c[idx], walls) > r[idx] + cfg.wall_gap
+                clear = to_walls(c[idx]) > r[idx] + cfg.wall_gap
                 idx = idx[clear]
             elif idx.size:
                 idx = idx[: n // _BOX_SHARE]
@@ -201,8 +208,7 @@ def place_clutter(
                 t = np.linspace(0.0, 1.0, k)[None, None, :, None]
                 nxt = np.roll(corners, -1, axis=1)
                 outline = corners[:, :, None, :] + t * (nxt - corners)[:, :, None, :]
-                free = is_free(outline.reshape(-1, 2), cfg.wall_gap)
-                good = free.reshape(idx.size, -1).all(axis=1)
+                good = is_free.all_free(outline.reshape(idx.size, -1, 2), cfg.wall_gap)
                 if ends.shape[0]:
                     good &= ~boxes_containing(ends, corners)
                 good &= ~boxes_containing(centre, corners)  # the path does not run through it

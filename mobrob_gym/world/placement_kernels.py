@@ -19,8 +19,13 @@ import numpy as np
 
 from mobrob_gym.jit import kernel
 from mobrob_gym.world.map_geometry import _distance_to_segments, _segment_rows, ring_edges
+from mobrob_gym.world.map_index import IndexedFreeTest
 
 __all__ = ["FreeTest", "boxes_containing", "free_mask", "inside_boxes"]
+
+# clearances up to this go through the indexed test (mobrob_gym.world.map_index: the same
+# booleans; people test at their radius plus half a lane step) [m]
+_INDEXED_REACH = 0.5
 
 
 @kernel
@@ -84,12 +89,15 @@ class FreeTest:
         self._slope = np.divide(x2 - x1, dy, out=np.zeros_like(x1), where=dy != 0)
         walls = np.asarray(map.walls, dtype=np.float64).reshape(-1, 4)
         self._rows = _segment_rows(walls) if walls.shape[0] else np.zeros((0, 5))
+        self._indexed = IndexedFreeTest(map, reach=_INDEXED_REACH)
 
     def __call__(self, points: np.ndarray, clearance: float = 0.0) -> np.ndarray:
         p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
         out = np.empty(p.shape[0], dtype=np.bool_)
         if not math.isfinite(clearance) or clearance < 0.0:
             raise ValueError(f"clearance must be >= 0 [m], got {clearance!r}")
+        if clearance <= _INDEXED_REACH:
+            return self._indexed(p, clearance)
         free_mask(p, self._bounds, self._edges, self._slope, self._rows, float(clearance), out)
         return out
 
