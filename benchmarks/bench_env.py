@@ -9,11 +9,14 @@ Run::
     .venv/bin/python -m benchmarks.bench_env --policy random # random actions (short episodes)
     .venv/bin/python -m benchmarks.bench_env --default-only --env-id mobrob_gym/PathFollow-v1
     .venv/bin/python -m benchmarks.bench_env --compare-v1    # v0 and v1 defaults, interleaved
+    .venv/bin/python -m benchmarks.bench_env --compare-v1 --reset-only  # what a reset costs
     .venv/bin/python -m benchmarks.bench_env --world-parts   # build_world_parts at reset
 
 ``--compare-v1`` runs the v0 and the v1 default alternately, repeat by repeat (so both see the
-same machine load), prints both rows and the v1/v0 ratios, then times ``--resets`` seeded
-resets of each against its mean step.
+same machine load), prints both rows and the v1/v0 ratios, then times ``--resets`` resets
+of each, every one with a new seed, against its mean step, in one process: the mean reset
+over the mean step is what a reset costs in steps (:func:`reset_cost`; issue 18's measure,
+its target at most 10 steps on v1's default).
 
 Each configuration runs ``--steps`` control steps per repeat, ``--repeats`` times, in this one
 process, one after the other (a warm-up repeat first). Only the env's own calls are timed
@@ -171,18 +174,21 @@ def table(rows: list[tuple[str, dict[str, list[float]]]]) -> str:
 
 
 def reset_cost(env_id: str, resets: int, seed: int = 0) -> tuple[float, float]:
-    """``(median reset [ms], mean step [ms])`` of ``env_id``: ``resets`` seeded resets, each
-    followed by 20 steps of the follow policy (the step time is their mean)."""
+    """``(mean reset [ms], mean step [ms])`` of ``env_id``: ``resets`` resets with different
+    seeds (``seed``, ``seed + 1``, ...; as a trainer's resets each draw a new episode, so no
+    per-seed cache hits), each followed by up to 20 steps of the follow policy, in one
+    process (the step time is the mean over all those steps). The ratio of the two is what
+    a reset costs in steps."""
     env = gym.make(env_id)
     act = follow_policy(env.unwrapped)
     rng = np.random.default_rng(seed)
     clock = time.perf_counter
-    env.reset(seed=seed + 10_000)  # warm-up
-    t_resets, t_steps, steps = [], 0.0, 0
+    env.reset(seed=seed + 10_000)  # warm-up (imports, kernels)
+    t_resets, t_steps, steps = 0.0, 0.0, 0
     for k in range(resets):
         t0 = clock()
         obs, _ = env.reset(seed=seed + k)
-        t_resets.append(clock() - t0)
+        t_resets += clock() - t0
         for _ in range(20):
             a = act(obs, rng)
             t0 = clock()
@@ -192,12 +198,14 @@ def reset_cost(env_id: str, resets: int, seed: int = 0) -> tuple[float, float]:
             if terminated or truncated:
                 break
     env.close()
-    return 1e3 * statistics.median(t_resets), 1e3 * t_steps / max(steps, 1)
+    return 1e3 * t_resets / max(resets, 1), 1e3 * t_steps / max(steps, 1)
 
 
 def compare_v1(policy: str, steps: int, repeats: int, resets: int) -> None:
     """v0 and v1 defaults interleaved (see the module docstring)."""
     ids = {"v0": DEFAULT_ID, "v1": V1_ID}
+    if steps == 0:  # --reset-only
+        return print_reset_costs(ids, resets)
     figures: dict[str, dict[str, list[float]]] = {}
     for r in range(repeats):
         for name, env_id in ids.items():
@@ -211,11 +219,16 @@ def compare_v1(policy: str, steps: int, repeats: int, resets: int) -> None:
         f"\nv1 / v0: steps/s (no resets) {med['v1']['no_resets'] / med['v0']['no_resets']:.2f}, "
         f"(with resets) {med['v1']['with_resets'] / med['v0']['with_resets']:.2f}"
     )
+    print_reset_costs(ids, resets)
+
+
+def print_reset_costs(ids: dict[str, str], resets: int) -> None:
+    """One line per env id: :func:`reset_cost` and the reset's cost in steps."""
     for name, env_id in ids.items():
         reset_ms, step_ms = reset_cost(env_id, resets)
         print(
-            f"{name}: reset {reset_ms:.1f} ms (median of {resets} seeded resets), mean step "
-            f"{step_ms:.3f} ms: a reset costs {reset_ms / step_ms:.0f} steps"
+            f"{name}: reset {reset_ms:.2f} ms (mean of {resets} resets, each a new seed), mean "
+            f"step {step_ms:.3f} ms: a reset costs {reset_ms / step_ms:.1f} steps"
         )
 
 
@@ -253,6 +266,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--compare-v1", action="store_true", help="v0 and v1 defaults, interleaved")
     ap.add_argument("--resets", type=int, default=40, help="seeded resets timed (--compare-v1)")
     ap.add_argument("--world-parts", action="store_true", help="time build_world_parts")
+    ap.add_argument(
+        "--reset-only", action="store_true", help="with --compare-v1: only the reset's cost"
+    )
     args = ap.parse_args(argv)
     if args.world_parts:
         world_parts_cost()
@@ -262,7 +278,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     print(f"bench_env: {machine()}")
     print(f"policy {args.policy}, {steps} steps x {repeats} repeats; median [min-max]\n")
     if args.compare_v1:
-        compare_v1(args.policy, steps, repeats, args.resets)
+        compare_v1(args.policy, 0 if args.reset_only else steps, repeats, args.resets)
         return
     rows = [
         (

@@ -52,6 +52,36 @@ __all__ = ["COLLISION_PERSON", "COLLISION_WALL", "PhysicsConfig", "World"]
 
 COLLISION_WALL = 2  # pymunk collision_type of wall segments
 
+try:  # Direct chipmunk setters skip pymunk's attribute layer (a hundred shapes per reset).
+    from pymunk._chipmunk_cffi import lib as _cp
+
+    def _set_surface(shape: pymunk.Shape, friction: float, elasticity: float) -> None:
+        """``shape.friction, shape.elasticity, shape.collision_type = friction, elasticity,
+        COLLISION_WALL``, through chipmunk."""
+        ptr = shape._shape
+        _cp.cpShapeSetFriction(ptr, friction)
+        _cp.cpShapeSetElasticity(ptr, elasticity)
+        _cp.cpShapeSetCollisionType(ptr, COLLISION_WALL)
+
+except (ImportError, AttributeError):  # pragma: no cover - a pymunk without the cffi layout
+
+    def _set_surface(shape: pymunk.Shape, friction: float, elasticity: float) -> None:
+        shape.friction = friction
+        shape.elasticity = elasticity
+        shape.collision_type = COLLISION_WALL
+
+
+def _static_segments(
+    static: pymunk.Body, segments: np.ndarray, radius: float, friction: float, elasticity: float
+) -> list[pymunk.Shape]:
+    """Wall-like static segment shapes ``(S, 4)`` [m] of ``radius`` [m] on ``static``."""
+    shapes = []
+    for x1, y1, x2, y2 in segments.tolist():
+        seg = pymunk.Segment(static, (x1, y1), (x2, y2), radius)
+        _set_surface(seg, friction, elasticity)
+        shapes.append(seg)
+    return shapes
+
 
 @dataclass(frozen=True)
 class PhysicsConfig:
@@ -168,13 +198,9 @@ class World:
         space.gravity = (0.0, 0.0)
         space.iterations = self.config.solver_iterations
         self.space = space
-        seg_shapes = []
-        for x1, y1, x2, y2 in self.walls.tolist():
-            seg = pymunk.Segment(space.static_body, (x1, y1), (x2, y2), self.config.wall_radius)
-            seg.friction = self.config.wall_friction
-            seg.elasticity = self.config.wall_elasticity
-            seg.collision_type = COLLISION_WALL
-            seg_shapes.append(seg)
+        c = self.config
+        seg_shapes = _static_segments(space.static_body, self.walls, c.wall_radius,
+                                      c.wall_friction, c.wall_elasticity)  # fmt: skip
         vehicle.shape.friction = self.config.robot_friction
         vehicle.shape.elasticity = self.config.wall_elasticity
         space.add(vehicle.body, vehicle.shape, *seg_shapes)
@@ -208,17 +234,14 @@ class World:
         shapes: list[pymunk.Shape] = []
         n_static = 0
         if self.clutter is not None:
-            for x1, y1, x2, y2 in self.clutter.segments().tolist():
-                shapes.append(
-                    pymunk.Segment(space.static_body, (x1, y1), (x2, y2), cfg.wall_radius)
-                )
+            static = space.static_body
+            shapes = _static_segments(static, self.clutter.segments(), cfg.wall_radius,
+                                      cfg.wall_friction, cfg.wall_elasticity)  # fmt: skip
             for x, y, r in self.clutter.circles.tolist():
-                shapes.append(pymunk.Circle(space.static_body, r, (x, y)))
+                circle = pymunk.Circle(static, r, (x, y))
+                _set_surface(circle, cfg.wall_friction, cfg.wall_elasticity)
+                shapes.append(circle)
             n_static = self.clutter.circles.shape[0]
-        for shape in shapes:
-            shape.friction = cfg.wall_friction
-            shape.elasticity = cfg.wall_elasticity
-            shape.collision_type = COLLISION_WALL
         if shapes:
             space.add(*shapes)
         n_people = 0
