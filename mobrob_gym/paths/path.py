@@ -44,6 +44,8 @@ from mobrob_gym.paths.spline import SplineSegment
 
 __all__ = ["Path", "Segment"]
 
+_MAX_SAMPLINGS = 4  # samplings (one per ds) a path keeps for sample() [-]
+
 Segment = LineSegment | ArcSegment | SplineSegment
 TAU = 2.0 * math.pi
 JOIN_TOL = 1e-6  # [m] largest gap allowed between consecutive segments
@@ -108,6 +110,7 @@ class Path:
         self.name = name
         self._spec = None if spec is None else dict(spec)
         self._n = n
+        self._samples: dict[float, tuple[np.ndarray, np.ndarray]] = {}  # see sample()
         t = self.tables = SegmentTables(segs, self.closed)
         s0 = np.concatenate([[0.0], np.cumsum(t.lengths)])
         self.length = float(s0[-1])
@@ -270,6 +273,18 @@ class Path:
         included; on a closed path the last sample (``s = length``) repeats the first point.
         """
         ds = check_positive("ds", ds, "m")
+        # The map and the realistic world each sample the centre line at a reset: the path
+        # keeps its last _MAX_SAMPLINGS samplings (it does not change) and hands out copies.
+        kept = self._samples.get(ds)
+        if kept is None:
+            kept = self._sample(ds)
+            if len(self._samples) >= _MAX_SAMPLINGS:
+                del self._samples[next(iter(self._samples))]
+            self._samples[ds] = kept
+        return kept[0].copy(), kept[1].copy()
+
+    def _sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`sample`, computed."""
         s_parts, p_parts = [], []
         for i, seg in enumerate(self.segments):
             cuts = [0.0, *seg.breaks, seg.length]

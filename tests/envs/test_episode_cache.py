@@ -82,3 +82,17 @@ def test_the_cache_stays_bounded() -> None:
         build_episode(cfg, _seeds(seed), cache)
     assert len(cache["maps"]) == episode._MAX_CACHED
     assert len(cache["paths"]) == 1
+
+
+def test_a_reused_v1_env_resets_as_a_fresh_one() -> None:
+    """v1's default (random track, people, clutter, map error; the path's kept samplings and
+    the indexed placement tests): the episode after seed 2 is the same after seed 1."""
+    reused = gym.make("mobrob_gym/PathFollow-v1")
+    _rollout(reused, 1)
+    obs_a = _rollout(reused, 2)
+    fresh = gym.make("mobrob_gym/PathFollow-v1")
+    obs_b = _rollout(fresh, 2)
+    for a, b in zip(obs_a, obs_b, strict=True):
+        np.testing.assert_array_equal(a, b)
+    reused.close()
+    fresh.close()
