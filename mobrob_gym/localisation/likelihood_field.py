@@ -11,9 +11,15 @@ every beam end point of a particle inside the bounds falls on the grid). Constru
    of it: :func:`stamp_wall_distances` (compiled) visits, per wall, the cells of its bounding
    box grown by the cap and keeps the smallest exact point-segment distance. That runs on
    the sub-grid around the walls reaching ``far_distance`` (plus two cells) beyond them; the
-   rest of the grid (most of the ``max_range`` margin) is the cap. The default env's field (a
-   112-wall corridor map, 5 cm cells) takes about 4 ms. (An EDT to the rasterised walls, as
-   before, was 2.5 times slower and off by up to a cell near wall junctions.)
+   rest of the grid (most of the ``max_range`` margin) is the cap. The field is built with
+   :func:`stamp_wall_distances_tiled`, the same floats with fewer pairs: per block of 8 x 8
+   cells it keeps only the walls that can be the nearest of one of its cells (a wall farther
+   from the block's centre, less the block's half-diagonal, than the cap or than another
+   wall plus the half-diagonal is never the nearest), so a cell visits a few walls instead
+   of every wall whose grown box covers it (2 to 4 times fewer operations on the v1 corridor
+   maps; ``tests/localisation/test_field_tiling.py`` compares the two bit for bit). (An EDT
+   to the rasterised walls, as before, was 2.5 times slower and off by up to a cell near
+   wall junctions.)
 2. a flat float32 table holds, per cell, the log of a robust mixture (Thrun et al.,
    *Probabilistic Robotics*, ch. 6.4; ROS AMCL's ``likelihood_field`` model)::
 

@@ -209,12 +209,17 @@ def place_clutter(
                 nxt = np.roll(corners, -1, axis=1)
                 outline = corners[:, :, None, :] + t * (nxt - corners)[:, :, None, :]
                 good = is_free.all_free(outline.reshape(idx.size, -1, 2), cfg.wall_gap)
-                if ends.shape[0]:
-                    good &= ~boxes_containing(ends, corners)
-                good &= ~boxes_containing(centre, corners)  # the path does not run through it
+                # no wall end inside, and the path does not run through it (tested on the
+                # boxes still in the running only: the same booleans)
+                for points in (ends, centre):
+                    alive = np.flatnonzero(good)
+                    if alive.size and points.shape[0]:
+                        good[alive] = ~boxes_containing(points, corners[alive])
                 for q in np.flatnonzero(good):  # the box's own distance to the path
                     edges = np.concatenate((corners[q], np.roll(corners[q], -1, axis=0)), axis=1)
                     good[q] = point_segment_distance(centre, edges).min() >= cfg.path_clearance
+                    if good[q]:
+                        break  # the first box that passes is placed; the later ones are not
                 idx, corners = idx[good], corners[good]
             ok = np.zeros(n, dtype=bool)
             ok[idx] = True
