@@ -13,6 +13,8 @@ The shared pieces:
   ``LocaliserConfig.use_gyro`` the localisers predict on ``(forward, dtheta)`` (gyro-aided
   odometry, ``gyro_odometry.py``): the forward travel with ``a_rel |d| + a_abs``, the gyro's
   turn with ``gyro_abs + gyro_rel |dtheta|``.
+- :class:`LateralNoiseConfig`: the Gaussian localisers' sideways motion noise (slip across the
+  heading, the odometry equations' error in turns), zero by default.
 - :class:`SensorModelConfig`: what the filter believes about the absolute sensors' noise
   (it may differ from the simulated noise on purpose).
 """
@@ -33,6 +35,7 @@ from mobrob_gym.config import (
 __all__ = [
     "LOCALISER_NAMES",
     "EkfConfig",
+    "LateralNoiseConfig",
     "LikelihoodFieldConfig",
     "LocaliserConfig",
     "MclConfig",
@@ -90,10 +93,41 @@ class OracleConfig:
 
 
 @dataclass(frozen=True)
+class LateralNoiseConfig:
+    """Sideways motion noise of the Gaussian predict (dead reckoning, EKF): the robot's
+    displacement across its new heading, which no odometry increment can express.
+
+    Per prediction step the pose moves sideways (along ``(-sin, cos)(theta')``) by a zero-mean
+    Gaussian of std ``a_rel |forward| + a_turn |forward dtheta| + a_abs``, with ``forward`` [m] and
+    ``dtheta`` [rad] the step's travel and turn (the gyro's turn with ``use_gyro``). What it
+    covers: sideways slip of the wheels (``a_rel``: low-friction patches, thresholds), and the
+    odometry equations' own error in turns (``a_turn``: the seed's update moves along the *new*
+    heading, where an arc's chord lies half a turn back, ``forward dtheta / 2`` sideways, plus
+    the skid of the tyres in a curve). All zero (the default): the predict is the v0 one, bit
+    for bit. ``docs/localisation_results.md`` has the measured values.
+    """
+
+    a_rel: float = 0.0  # [-] sideways std per metre travelled
+    a_turn: float = 0.0  # [1/rad] sideways std per metre travelled and radian turned
+    a_abs: float = 0.0  # [m] sideways std per step
+
+    def __post_init__(self) -> None:
+        check_nonneg("lateral.a_rel", self.a_rel)
+        check_nonneg("lateral.a_turn", self.a_turn, "1/rad")
+        check_nonneg("lateral.a_abs", self.a_abs, "m")
+
+    @property
+    def active(self) -> bool:
+        """Whether any term is non-zero (else the predict skips the sideways term)."""
+        return self.a_rel > 0.0 or self.a_turn > 0.0 or self.a_abs > 0.0
+
+
+@dataclass(frozen=True)
 class OdometryConfig:
     """Dead reckoning: covariance grown with the linearised motion-noise model."""
 
     motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
+    lateral: LateralNoiseConfig = field(default_factory=LateralNoiseConfig)
 
 
 @dataclass(frozen=True)
@@ -101,6 +135,7 @@ class EkfConfig:
     """Extended Kalman filter on the vehicle's odometry model."""
 
     motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
+    lateral: LateralNoiseConfig = field(default_factory=LateralNoiseConfig)
     sensors: SensorModelConfig = field(default_factory=SensorModelConfig)
     jacobian: str = "analytic"  # "analytic" (pose part closed form) | "numeric" (both by FD)
     fd_step: float = 1e-6  # [m or rad] central finite-difference step

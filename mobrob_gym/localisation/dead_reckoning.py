@@ -17,6 +17,16 @@ With ``use_gyro`` a step with a gyro reading predicts on ``(forward, dtheta)``
 ``(cos, sin, 0)(theta')`` and ``(-forward sin, forward cos, 1)(theta')``, the turn's std is
 ``gyro_abs + gyro_rel |dtheta|``.
 
+Sideways noise (``config.lateral``, :class:`~mobrob_gym.localisation.config.LateralNoiseConfig`;
+zero by default): the increments move the pose only along its new heading, so ``G Q_u G^T``
+never widens the belief across it. With ``sigma_l = a_rel |forward| + a_turn |forward dtheta|
++ a_abs`` [m] (``forward``, ``dtheta`` the step's travel and turn) the predict adds::
+
+    P'[:2, :2] += sigma_l^2 n n^T,    n = (-sin theta', cos theta')
+
+(the column ``(-sin theta', cos theta', 0)`` of a sideways input appended to ``G``). With all
+terms zero this is skipped: the predict is the one without it, bit for bit.
+
 Global mode (no known start) starts at the centre of the map's bounds with the std of a uniform
 distribution over them (``width / sqrt(12)``, heading ``pi / sqrt(3)``): it never converges.
 """
@@ -78,6 +88,8 @@ class DeadReckoning(Localiser):
         self._gyro_rel = np.array([n.a_rel, n.gyro_rel])
         self._gyro_abs = np.array([n.a_abs, n.gyro_abs])
         self._gyro_motion = self._gyro_model.compiled_motion()
+        lat = getattr(cfg, "lateral", None)
+        self._lateral = lat if lat is not None and lat.active else None
         self.x: np.ndarray | None = None
         self.P: np.ndarray | None = None
 
@@ -118,6 +130,7 @@ class DeadReckoning(Localiser):
             predict_gaussian(self.x, self.P, u, self._rel, self._abs, *self._motion,
                              self._fd_step, x, p)  # fmt: skip
             self.x, self.P = x, p
+            self._add_lateral(u, None)
             return
         n = self._noise
         std = increment_std(u, self._distance_mask, n.a_rel, n.a_abs, n.a_angle)
@@ -127,6 +140,20 @@ class DeadReckoning(Localiser):
         p = f @ self.P @ f.T + (g * std**2) @ g.T
         self.x = x
         self.P = 0.5 * (p + p.T)
+        self._add_lateral(u, None)
+
+    def _add_lateral(self, u: np.ndarray, motion: tuple[float, float] | None) -> None:
+        """Add the sideways noise (module docstring) of the step ``u`` (its ``(forward,
+        dtheta)`` when the caller has it) to ``P``; nothing when ``config.lateral`` is zero."""
+        lat = self._lateral
+        if lat is None:
+            return
+        forward, dtheta = motion if motion is not None else encoder_motion(self.model, u)
+        s = lat.a_rel * abs(forward) + lat.a_turn * abs(forward * dtheta) + lat.a_abs
+        n = np.array([-math.sin(self.x[2]), math.cos(self.x[2])])
+        p = self.P.copy()
+        p[:2, :2] += (s * s) * np.outer(n, n)
+        self.P = p
 
     def _predict_gyro(self, u: np.ndarray, dtheta: float) -> None:
         """:meth:`predict` on ``(forward, dtheta)`` through :class:`GyroOdometry` with the
@@ -138,6 +165,7 @@ class DeadReckoning(Localiser):
         predict_gaussian(self.x, self.P, v, self._gyro_rel, self._gyro_abs, *self._gyro_motion,
                          self._fd_step, x, p)  # fmt: skip
         self.x, self.P = x, p
+        self._add_lateral(u, (float(v[0]), dtheta))
 
     def update(self, readings: Any) -> None:
         """Dead reckoning ignores the sensors."""

@@ -5,7 +5,9 @@ State ``x = (x, y, theta)`` [m, m, rad], covariance ``P`` (3, 3).
 Predict (as dead reckoning, ``dead_reckoning.py``): ``x' = f(x, u)`` by ``model.propagate``;
 ``P' = F P F^T + G Q_u G^T`` with ``F = df/dx``, ``G = df/du`` (``linearise.py``: ``F`` closed
 form or numeric, ``G`` numeric, from one stacked ``propagate`` call) and ``Q_u`` the diagonal
-increment noise (``a_rel |d| + a_abs`` [m] for distances, ``a_angle`` [rad] for angles)^2.
+increment noise (``a_rel |d| + a_abs`` [m] for distances, ``a_angle`` [rad] for angles)^2,
+plus the sideways noise ``config.lateral`` across the new heading (zero by default; see
+``dead_reckoning.py``).
 
 Correct, for each measurement group present in the readings::
 
@@ -62,7 +64,10 @@ class ExtendedKalmanFilter(DeadReckoning):
     ) -> None:
         cfg = config or EkfConfig()
         super().__init__(
-            odometry_model, map, OdometryConfig(motion_noise=cfg.motion_noise), use_gyro=use_gyro
+            odometry_model,
+            map,
+            OdometryConfig(motion_noise=cfg.motion_noise, lateral=cfg.lateral),
+            use_gyro=use_gyro,
         )
         self.config = cfg
         self._analytic = cfg.jacobian == "analytic"

@@ -44,7 +44,15 @@ _REALISTIC: dict[str, Any] = {
         "motion_noise": {"a_rel": 0.025, "a_abs": 0.001, "gyro_abs": 0.001, "gyro_rel": 0.1},
     },
     "ekf": {
-        "motion_noise": {"a_rel": 0.1, "a_abs": 0.003, "gyro_abs": 0.003, "gyro_rel": 0.3},
+        # the odometry's noise model (the same encoders and gyro) ...
+        "motion_noise": {"a_rel": 0.03, "a_abs": 0.001, "gyro_abs": 0.001, "gyro_rel": 0.1},
+        # ... and the sideways terms its increments cannot express, measured on the v1 floor
+        # (docs/localisation_results.md, "EKF calibration"): the robot moves 0.80 |forward
+        # dtheta| across the model's new heading in turns (the chord's 0.5 and 0.3 of tyre
+        # skid) and slips 0.55 % of the travel sideways; white-noise stds of 1.0 and 2 %
+        # (about 1.25x and 4x: the errors are correlated over a turn) put the 95 % ellipse
+        # around the truth on 90-98 % of steps (bench_calibration, v1)
+        "lateral": {"a_turn": 1.0, "a_rel": 0.0175},
         "sensors": {
             "use_compass": False,
             "use_gps": False,  # indoors; the `open` map is not treated as outdoors

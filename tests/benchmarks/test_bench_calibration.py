@@ -60,3 +60,24 @@ def test_localiser_specs():
     assert localiser_config("ekf", None) == {"name": "ekf"}
     with pytest.raises(ValueError, match="flag"):
         localiser_config("mcl:fast", None)
+
+
+def test_the_v1_ekf_belief_is_not_wildly_overconfident():
+    """Two seeded v1 episodes, the PID follower on the EKF's estimate: the squared Mahalanobis
+    distance of the position error under the reported covariance (2 dof) has expectation 2 for
+    a calibrated belief. Its mean over the ~700 steps may miss 2 by a good deal (successive
+    steps are strongly correlated, so only a few dozen are independent, and the error is
+    partly a bias), hence the wide band [0.3, 5]: outside it the belief is 2.5x too sure or
+    several times too wide. Without the sideways motion noise (``ekf.lateral`` zero, the v0
+    predict) the same runs average about 10 and cover about 60 % of steps: it fails here."""
+    from benchmarks.bench_calibration import run_episode
+
+    m2 = []
+    for track, seed in (("hairpin", 1), ("slalom", 0)):
+        ep = run_episode("mobrob_gym/PathFollow-v1",
+                         {"localiser": {"name": "ekf"}, "track": track}, seed)  # fmt: skip
+        assert len(ep["t"]) > 200  # whole episodes, not a crash at the start
+        m2.append(mahalanobis2(ep["est"][:, :2] - ep["true"][:, :2], ep["cov"][:, :2, :2]))
+    m2 = np.concatenate(m2)
+    assert 0.3 < float(np.mean(m2)) < 5.0
+    assert float(np.mean(m2 <= CHI2_95_2DOF)) > 0.8
