@@ -62,11 +62,26 @@ _REALISTIC: dict[str, Any] = {
         },
     },
     "mcl": {
-        # tuned: a_rel 0.06 / gyro_abs 0.0015 covered 100 % of steps (too wide), these 96 %
+        # tuned on the realistic sensors without people, clutter and map error: a_rel 0.06 /
+        # gyro_abs 0.0015 covered 100 % of steps (too wide), these 96 %; kept for v1, where a
+        # wider motion noise alone barely helps (a_rel 0.08: coverage 0.87)
         "motion_noise": {"a_rel": 0.05, "a_abs": 0.002, "gyro_abs": 0.0012, "gyro_rel": 0.05},
         # compass_std: the realistic compass's 0.2 rad RMS disturbance plus its 0.03 rad noise
         "sensors": {"use_compass": False, "compass_std": 0.25, "use_beacons": False},
-        "scan": {"z_hit": 0.5, "z_rand": 0.5, "sigma_hit": 0.2, "beam_skip": True},
+        # beam_exponent: the 16 beams' errors are not independent in the v1 world (a wall
+        # offset by the map error, a person or a piece of clutter moves several beams
+        # together), so multiplying 16 likelihoods counts the same evidence several times and
+        # the particle cloud shrinks below the error (Probabilistic Robotics, ch. 6: the
+        # independence assumption; AMCL's answer is max_beams). Tempering each beam's
+        # log-likelihood by 0.6 (about 10 independent beams' worth) took the v1 coverage from
+        # 0.86 to 0.95 at RMSE 0.049 -> 0.052 m (bench_calibration; 0.5 gave 0.97)
+        "scan": {
+            "z_hit": 0.5,
+            "z_rand": 0.5,
+            "sigma_hit": 0.2,
+            "beam_skip": True,
+            "beam_exponent": 0.6,
+        },
     },
 }
 
