@@ -1,9 +1,10 @@
 """Is the belief honest? Localisation error and 95 %-ellipse coverage over whole episodes.
 
-A simple follower (``baselines.make_controller("pid", env)``) drives on the **estimate** of the
-localiser under test, as a robot would, over whole episodes (the env's own time limit, or until
-the episode ends). Per step the true pose, the estimate and its covariance are read through
-``env.unwrapped.episode_view``. Reported per localiser (over all steps of all episodes):
+A follower (``baselines.make_controller(CONTROLLER, env)``, ``--controller``, default the PID
+follower) drives on the **estimate** of the localiser under test, as a robot would, over
+whole episodes (the env's own time limit, or until the episode ends). Per step the true
+pose, the estimate and its covariance are read through ``env.unwrapped.episode_view``.
+Reported per localiser (over all steps of all episodes):
 
 - ``rmse`` [m], ``p99`` [m]: RMS and 99th percentile of the position error;
 - ``losses_per_h``: loss events (the error rising above ``LOSS_THRESHOLD`` = 0.5 m; one
@@ -12,11 +13,19 @@ the episode ends). Per step the true pose, the estimate and its covariance are r
   ellipse, the error's squared Mahalanobis distance under ``estimate.cov[:2, :2]`` at most
   ``CHI2_95_2DOF`` = 5.991 (a calibrated belief: about 0.95; the target band 0.90-0.98);
 - ``heading_rmse`` [rad], ``success`` (fraction of episodes that reached the end),
-  ``episodes``, ``hours`` of simulated time.
+  ``episodes``, ``hours`` of simulated time;
+- ``cross_track_rms`` [m]: RMS of the true cross-track error (``info["cross_track_error"]``)
+  over all steps: what the controller achieves on this localiser (with ``oracle``: on the
+  truth), and ``person_collisions``: the fraction of episodes with a collision with a person.
+
+``--motion`` also prints :func:`motion_residuals`: how the true motion of each step differs
+from the odometry equations' (sideways in turns, sideways slip, the wheels' scale error, the
+gyro's error), the measurements behind the Gaussian localisers' motion noise.
 
 A localiser spec is a name with optional flags after colons: ``mcl``, ``mcl:nocompass``
 (``mcl.sensors.use_compass`` off), ``odometry:nogyro`` / ``odometry:gyro``
-(``use_gyro``), e.g. ``--localisers mcl mcl:nocompass ekf odometry odometry:nogyro``.
+(``use_gyro``), ``oracle`` (the truth, the controller's reference), e.g. ``--localisers mcl
+mcl:nocompass ekf odometry odometry:nogyro``.
 ``--realism LEVEL`` composes ``SENSOR_REALISM[LEVEL]`` (as ``sensors=``) and
 ``LOCALISER_REALISM[LEVEL]`` (under the spec's localiser config), for env ids whose presets do
 not do it themselves (the v0 ids)::
@@ -25,6 +34,10 @@ not do it themselves (the v0 ids)::
         --localisers mcl mcl:nocompass ekf odometry odometry:nogyro --seeds 3 \\
         --tracks figure_eight slalom hairpin
     python -m benchmarks.bench_calibration --env-kwargs '{"scenario": "ice"}' --seeds 2
+    python -m benchmarks.bench_calibration --env-id mobrob_gym/PathFollowAckermann-v1 \
+        --localisers oracle mcl mcl:compass ekf odometry odometry:nogyro --seeds 2
+    python -m benchmarks.bench_calibration --env-id mobrob_gym/PathFollow-v1 \
+        --controller pure_pursuit --localisers oracle mcl --seeds 2
 """
 
 from __future__ import annotations
@@ -122,14 +135,21 @@ def localiser_config(spec: str, realism: str | None) -> dict[str, Any]:
     return cfg
 
 
-def run_episode(env_id: str, kwargs: Mapping[str, Any], seed: int) -> dict[str, np.ndarray]:
-    """One episode on the estimate: per step ``t``, ``true`` (T, 3), ``est`` (T, 3), ``cov``
-    (T, 3, 3); and whether it ended in success."""
+def run_episode(
+    env_id: str, kwargs: Mapping[str, Any], seed: int, controller: str = "pid"
+) -> dict[str, Any]:
+    """One episode, ``controller`` driving on the estimate: per step ``t``, ``true`` (T, 3),
+    ``est`` (T, 3), ``cov`` (T, 3, 3), ``cross_track`` (T,) [m] (true); the odometry's view
+    of each step, ``forward`` (T,) [m] (the encoders' travel) and ``turn`` (T,) [rad] (the
+    gyro's, or the encoders' without a gyro); the true ``start`` pose (3,); whether it ended
+    in success and whether it hit a person."""
     env = gym.make(env_id, **kwargs)
     obs, _ = env.reset(seed=seed)
-    ctrl = make_controller("pid", env)
-    t, true, est, cov = [], [], [], []
-    success = False
+    ctrl = make_controller(controller, env)
+    dt = float(env.unwrapped.control_dt)
+    start = np.array(env.unwrapped.episode_view.true_pose)
+    t, true, est, cov, xte, fwd, turn = [], [], [], [], [], [], []
+    success = person = False
     while True:
         action, _ = ctrl.predict(obs)
         obs, _, term, trunc, info = env.step(action)
@@ -138,12 +158,58 @@ def run_episode(env_id: str, kwargs: Mapping[str, Any], seed: int) -> dict[str, 
         true.append(view.true_pose)
         est.append(np.array(view.estimate.pose))
         cov.append(np.array(view.estimate.cov))
+        xte.append(float(info["cross_track_error"]))
+        enc_turn = view.yaw_rate * dt  # the encoders' (dx, dtheta) -> travel along the heading
+        fwd.append(view.speed * dt / math.cos(enc_turn))
+        gyro = getattr(view.readings, "gyro", None)
+        turn.append(enc_turn if gyro is None else float(gyro) * float(view.readings.dt))
+        person = person or bool(info.get("collision_person", False))
         if term or trunc:
             success = bool(info.get("is_success", False))
             break
     env.close()
     return {"t": np.array(t), "true": np.array(true), "est": np.array(est),
-            "cov": np.array(cov), "success": success}  # fmt: skip
+            "cov": np.array(cov), "cross_track": np.array(xte), "success": success,
+            "person": person, "start": start, "forward": np.array(fwd),
+            "turn": np.array(turn)}  # fmt: skip
+
+
+def motion_residuals(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
+    """How the true motion of each step differs from the odometry equations' (the lecture's
+    update: turn, then move ``forward`` along the *new* heading), over ``episodes`` of
+    :func:`run_episode`: the true displacement in the frame of the new true heading, against
+    the measured ``forward`` and ``turn``.
+
+    - ``lateral_turn`` [1/rad]: least-squares slope of the sideways displacement on
+      ``forward * turn`` (an arc's chord lies ``forward * turn / 2`` sideways of the new
+      heading; more is skid), and ``lateral_slip`` [-]: the RMS of what the slope leaves,
+      per metre travelled (the rest of the sideways slip);
+    - ``forward_rel`` [-]: RMS of the forward residual per metre travelled, and
+      ``forward_bias`` [-]: its mean per metre (the wheels' scale error);
+    - ``turn_std`` [rad]: std of the turn residual per step (the gyro's error)."""
+    lat, along, fwd, turn, dturn = [], [], [], [], []
+    for ep in episodes:
+        poses = np.vstack([ep["start"][None, :], ep["true"]])
+        d = np.diff(poses[:, :2], axis=0)
+        c, s = np.cos(poses[1:, 2]), np.sin(poses[1:, 2])
+        lat.append(-s * d[:, 0] + c * d[:, 1])
+        along.append(c * d[:, 0] + s * d[:, 1])
+        fwd.append(ep["forward"])
+        turn.append(ep["turn"])
+        dturn.append(wrap_angle(np.diff(poses[:, 2])) - ep["turn"])
+    lat, along, fwd, turn, dturn = map(np.concatenate, (lat, along, fwd, turn, dturn))
+    ft = fwd * turn
+    slope = float(ft @ lat / (ft @ ft)) if ft @ ft > 0 else math.nan
+    per_m = float(fwd @ fwd)
+    rest = lat - slope * ft
+    res = along - fwd
+    return {
+        "lateral_turn": slope,
+        "lateral_slip": math.sqrt(float(rest @ rest) / per_m) if per_m > 0 else math.nan,
+        "forward_rel": math.sqrt(float(res @ res) / per_m) if per_m > 0 else math.nan,
+        "forward_bias": float(res.sum() / np.abs(fwd).sum()) if per_m > 0 else math.nan,
+        "turn_std": float(np.std(dturn)),
+    }
 
 
 def summarise(episodes: Sequence[Mapping[str, Any]], dt: float) -> dict[str, Any]:
@@ -166,6 +232,8 @@ def summarise(episodes: Sequence[Mapping[str, Any]], dt: float) -> dict[str, Any
         "coverage": coverage(np.concatenate(deltas), np.concatenate(covs)),
         "heading_rmse": rmse(np.concatenate(heads)),
         "success": float(np.mean([ep["success"] for ep in episodes])),
+        "cross_track_rms": rmse(np.concatenate([ep["cross_track"] for ep in episodes])),
+        "person_collisions": float(np.mean([ep.get("person", False) for ep in episodes])),
         "episodes": len(episodes),
         "hours": hours,
     }
@@ -179,8 +247,11 @@ def measure(
     tracks: Sequence[str],
     realism: str | None = None,
     log: Any = print,
+    controller: str = "pid",
+    motion: bool = False,
 ) -> list[dict[str, Any]]:
-    """Rows (one per localiser spec) of :func:`summarise` over ``tracks`` x ``seeds``."""
+    """Rows (one per localiser spec) of :func:`summarise` over ``tracks`` x ``seeds``; with
+    ``motion`` also ``row["motion"]``, :func:`motion_residuals` of the same episodes."""
     base = dict(env_kwargs)
     if realism:
         base["sensors"] = deep_merge(SENSOR_REALISM[realism], base.get("sensors", {}))
@@ -192,9 +263,11 @@ def measure(
         episodes = []
         for track in tracks:
             for seed in seeds:
-                episodes.append(run_episode(env_id, {**kwargs, "track": track}, seed))
+                episodes.append(run_episode(env_id, {**kwargs, "track": track}, seed, controller))
         dt = float(np.median(np.diff(episodes[0]["t"]))) if episodes[0]["t"].size > 1 else 0.05
         row = {"localiser": spec, **summarise(episodes, dt)}
+        if motion:
+            row["motion"] = motion_residuals(episodes)
         row["wall_s"] = time.perf_counter() - t0
         log(f"{spec}: {row}")
         rows.append(row)
@@ -203,13 +276,15 @@ def measure(
 
 def table(rows: Sequence[Mapping[str, Any]]) -> str:
     head = ("| localiser | RMSE [m] | p99 [m] | losses / h | 95 % coverage | heading RMSE [deg] "
-            "| success | episodes |\n|---|---:|---:|---:|---:|---:|---:|---:|")  # fmt: skip
+            "| cross-track RMS [m] | success | person hit | episodes |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")  # fmt: skip
     lines = [head]
     for r in rows:
         lines.append(
             f"| {r['localiser']} | {r['rmse']:.3f} | {r['p99']:.3f} | {r['losses_per_h']:.1f} "
-            f"| {r['coverage']:.3f} | {math.degrees(r['heading_rmse']):.2f} | {r['success']:.2f} "
-            f"| {r['episodes']} |"
+            f"| {r['coverage']:.3f} | {math.degrees(r['heading_rmse']):.2f} "
+            f"| {r['cross_track_rms']:.3f} | {r['success']:.2f} "
+            f"| {r['person_collisions']:.2f} | {r['episodes']} |"
         )
     return "\n".join(lines)
 
@@ -222,12 +297,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--localisers", nargs="+", default=["mcl", "mcl:nocompass", "ekf", "odometry"])
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--tracks", nargs="+", default=["figure_eight", "slalom", "hairpin"])
+    ap.add_argument("--controller", default="pid", help="the follower (baselines.make_controller)")
+    ap.add_argument("--motion", action="store_true",
+                    help="also print how the true motion differs from the odometry's")  # fmt: skip
     ap.add_argument("--json", default=None, help="also write the rows to this file")
     args = ap.parse_args(argv)
     kwargs = json.loads(args.env_kwargs)
     rows = measure(args.env_id, kwargs, args.localisers, range(args.seeds), args.tracks,
-                   args.realism)  # fmt: skip
+                   args.realism, controller=args.controller, motion=args.motion)  # fmt: skip
     print(table(rows))
+    for r in rows:
+        if "motion" in r:
+            print(f"{r['localiser']} motion residuals: "
+                  + ", ".join(f"{k} {v:.4g}" for k, v in r["motion"].items()))  # fmt: skip
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"args": vars(args), "rows": rows}, f, indent=2)

@@ -6,6 +6,7 @@ Run::
     .venv/bin/python -m benchmarks.bench_localisation --quick          # 3 seeds, short runs
     .venv/bin/python -m benchmarks.bench_localisation --seeds 20 --json out.json \\
         --markdown docs/localisation_results.md
+    .venv/bin/python -m benchmarks.bench_localisation --v1 --seeds 10   # v1: rooms, 30 s
 
 Every run is ``gym.make("mobrob_gym/PathFollow-v0", ...)`` on the ``figure_eight`` track
 (closed, ~21.3 m, looped) with the full pipeline: pymunk physics with wheel slip, encoder
@@ -33,6 +34,11 @@ Measurements (seed ``i`` = ``env.reset(seed=i)``; ``--seeds`` of them):
 4. **EKF with GPS** (0.5 m per axis at 1 Hz) and compass: position RMSE; and with a 20 s GPS
    dropout (20-40 s): RMSE before, inside and after it; dead reckoning on the same runs.
 
+``--v1`` runs only 2 and 3 on ``mobrob_gym/PathFollow-v1`` (the realistic preset: people
+walking, unmapped clutter, the localiser's map off by the map error, the realistic scanner
+and gyro; MCL with the preset's parameters and 300 particles), with issue 14's deadlines:
+converged within 30 s, recovered within 30 s of a kidnapping at 20 s.
+
 The cost of an MCL update is measured by ``benchmarks/bench_mcl.py``.
 """
 
@@ -51,10 +57,14 @@ import gymnasium as gym
 import numpy as np
 
 import mobrob_gym  # noqa: F401  (registers the env ids)
+from benchmarks.bench_calibration import deep_merge
 from mobrob_gym.angles import wrap_angle
+from mobrob_gym.config import to_dict
 from mobrob_gym.localisation import Localiser, make_localiser
 from mobrob_gym.world.kinematics import DiffDriveOdometry
 
+ENV_ID = "mobrob_gym/PathFollow-v0"  # every measurement's env, unless told otherwise
+V1_ENV_ID = "mobrob_gym/PathFollow-v1"  # --v1: the realistic world (people, clutter, map error)
 THRESHOLD = 0.2  # converged / recovered: position error below this [m]
 WHEEL_BASE_ERROR = 0.03  # calibration error of the odometry model in one tracking row [-]
 VEHICLES = ("differential", "tricycle_front", "tricycle_rear", "ackermann")
@@ -77,6 +87,8 @@ class Horizons:
 
 FULL = Horizons()
 QUICK = Horizons(tracking=30.0, kidnap_time=10.0, recovery=20.0, ekf=30.0, dropout=(10.0, 20.0))
+# --v1: issue 14's targets, global localisation within 30 s and kidnap recovery within 30 s
+V1 = Horizons(global_deadline=30.0, kidnap_time=20.0, recovery=30.0)
 
 
 # ---------------------------------------------------------------------------- the rig
@@ -152,6 +164,11 @@ class SideBySide(Localiser):
         for loc in self.localisers:
             loc.update(readings)
 
+    def step(self, increments: np.ndarray, readings: Any):
+        """Each localiser's own ``step`` (so each turns by the gyro where its config says)."""
+        out = [loc.step(increments, readings) for loc in self.localisers]
+        return out[0]
+
     def estimate(self):
         return self.localisers[0].estimate()
 
@@ -186,22 +203,26 @@ def run_episode(
     extras: Mapping[str, Mapping[str, Any]] | None = None,
     primary: str = "primary",
     wheel_base_error: float = 0.0,
+    env_id: str = ENV_ID,
 ) -> Trace:
     """Drive one seeded episode for ``horizon`` [s] and record every localiser's estimate.
 
-    ``env_kwargs`` go to ``gym.make("mobrob_gym/PathFollow-v0", ...)`` (their localiser is
-    recorded as ``primary``); ``extras`` maps names to ``LocaliserConfig`` mappings of further
-    localisers run side by side, started as the env starts its own (tracking about the nominal
-    start with ``start.spread``, or global). Terminations are ignored (a closed path is looped).
+    ``env_kwargs`` go to ``gym.make(env_id, ...)`` (their localiser is recorded as
+    ``primary``); ``extras`` maps names to ``LocaliserConfig`` mappings of further localisers
+    run side by side, each merged over the env's own localiser config (so on v1 they keep the
+    realism preset's parameters), given the map the env's localiser has (with v1's map
+    error), and started as the env starts its own (tracking about the nominal start with
+    ``start.spread``, or global). Terminations are ignored (a closed path is looped).
     ``wheel_base_error`` [-] (differential drive only): every localiser, the env's included
     (then rebuilt here), uses a wheel base ``(1 + error)`` times the true one (a calibration
     error of the odometry model; the physics is unchanged).
     """
-    env = gym.make("mobrob_gym/PathFollow-v0", **env_kwargs).unwrapped
+    env = gym.make(env_id, **env_kwargs).unwrapped
     env.reset(seed=seed)
     ep = env.episode_view
     model = ep.vehicle.odometry
-    configs: dict[str, Any] = dict(extras or {})
+    own = to_dict(env.config.localiser)
+    configs: dict[str, Any] = {k: deep_merge(own, v) for k, v in (extras or {}).items()}
     locs: list[Localiser] = [ep.localiser]
     if wheel_base_error:
         if not isinstance(model, DiffDriveOdometry):
@@ -211,7 +232,7 @@ def run_episode(
         locs = []
     for k, cfg in enumerate(configs.values()):
         rng = np.random.default_rng([seed, 1000 + k])
-        loc = make_localiser(None, model, ep.map, ep.sensors.scanner, cfg, rng)
+        loc = make_localiser(None, model, ep.localiser_map, ep.sensors.scanner, cfg, rng)
         if env.config.start.localiser_mode == "global":
             loc.reset(None, None, mode="global")
         else:
@@ -304,10 +325,12 @@ def measure_global(
     h: Horizons = FULL,
     use_compass: bool = True,
     mcl: Mapping[str, Any] | None = None,
+    env_id: str = ENV_ID,
 ) -> dict[str, Any]:
     """Global localisation: convergence time per seed; on a symmetric map, true vs mirror.
 
-    ``mcl``: overrides of ``MclConfig`` (default: 300 particles, the rest as shipped).
+    ``mcl``: overrides of ``MclConfig`` (default: 300 particles, the rest as the env's
+    preset has it).
     """
     horizon = h.global_deadline + h.settle
     mcl = {"n_particles": 300, **(mcl or {})}
@@ -316,7 +339,7 @@ def measure_global(
     kw["sensors"] = {**kw["sensors"], "use_compass": use_compass}
     rows = []
     for seed in seeds:
-        tr = run_episode(kw, seed, horizon)
+        tr = run_episode(kw, seed, horizon, env_id=env_id)
         err = tr.pos_error("primary")
         xmin, ymin, xmax, ymax = tr.bounds
         mirror = np.array([xmin + xmax, ymin + ymax]) - tr.true[:, :2]
@@ -342,7 +365,7 @@ def measure_global(
 
 
 def measure_kidnap(
-    seeds: Sequence[int], h: Horizons = FULL, map_kind: str = "rooms"
+    seeds: Sequence[int], h: Horizons = FULL, map_kind: str = "rooms", env_id: str = ENV_ID
 ) -> dict[str, Any]:
     """Kidnapped at ``h.kidnap_time``: recovery time of augmented and plain MCL, same runs."""
     horizon = h.kidnap_time + h.recovery + h.settle
@@ -350,7 +373,7 @@ def measure_kidnap(
     plain = {"name": "mcl", "mcl": {"n_particles": 300, "augmented": False}}
     rows = []
     for seed in seeds:
-        tr = run_episode(kw, seed, horizon, {"plain": plain}, primary="augmented")
+        tr = run_episode(kw, seed, horizon, {"plain": plain}, primary="augmented", env_id=env_id)
         jump = np.hypot(*np.diff(tr.true[:, :2], axis=0).T)
         i = int(np.argmax(jump)) + 1
         row: dict[str, Any] = {"seed": seed, "kidnap_t": float(tr.t[i]), "jump": float(jump.max())}
@@ -580,23 +603,57 @@ def run_all(seeds: Sequence[int], h: Horizons, log: Callable[[str], None] = prin
     return rep
 
 
+def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = print) -> Report:
+    """Global localisation and kidnap recovery on ``rooms`` in the v1 world
+    (``V1_ENV_ID``: its realistic preset, people, clutter, map error; MCL as the preset runs
+    it, 300 particles)."""
+    rep = Report(list(seeds), h)
+    t = time.perf_counter()
+    rep.global_.append(measure_global("rooms", seeds, h, env_id=V1_ENV_ID))
+    rep.wall_s["global rooms v1"] = time.perf_counter() - t
+    log(f"  global rooms v1: {rep.wall_s['global rooms v1']:.0f} s")
+    t = time.perf_counter()
+    rep.kidnap = measure_kidnap(seeds, h, env_id=V1_ENV_ID)
+    rep.wall_s["kidnap v1"] = time.perf_counter() - t
+    log(f"  kidnap v1: {rep.wall_s['kidnap v1']:.0f} s")
+    return rep
+
+
+def markdown_v1(rep: Report) -> str:
+    """The tables of :func:`run_v1`."""
+    h, n = rep.horizons, len(rep.seeds)
+    return "\n".join([
+        f"### Global localisation, rooms map, v1 world, {n} seeds",
+        "",
+        table_global(rep.global_, h.global_deadline),
+        "",
+        f"### Kidnapping at {h.kidnap_time:.0f} s, rooms map, v1 world, {n} seeds, same runs",
+        "",
+        table_kidnap(rep.kidnap, h.recovery),
+    ]) + "\n"  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--seeds", type=int, default=None, help="number of seeds (default 20)")
     ap.add_argument("--quick", action="store_true", help="3 seeds and shorter runs")
+    ap.add_argument(
+        "--v1", action="store_true", help="only global and kidnap on rooms, v1 world, 30 s"
+    )
     ap.add_argument("--json", metavar="FILE", help="write the per-seed results as JSON")
     ap.add_argument("--markdown", metavar="FILE", help="also write the tables to FILE")
     args = ap.parse_args(argv)
     n = args.seeds if args.seeds is not None else (3 if args.quick else 20)
     if n < 1:
         ap.error(f"--seeds must be >= 1, got {n}")
-    h = QUICK if args.quick else FULL
+    h = V1 if args.v1 else QUICK if args.quick else FULL
     t = time.perf_counter()
     print(f"localisation benchmark: {n} seeds, horizons {asdict(h)}", file=sys.stderr)
-    rep = run_all(range(n), h, log=lambda s: print(s, file=sys.stderr, flush=True))
-    text = rep.markdown()
+    log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
+    rep = run_v1(range(n), h, log) if args.v1 else run_all(range(n), h, log=log)
+    text = markdown_v1(rep) if args.v1 else rep.markdown()
     print(text)
     print(f"total wall time {time.perf_counter() - t:.0f} s", file=sys.stderr)
     if args.markdown:

@@ -47,11 +47,12 @@ _REALISTIC: dict[str, Any] = {
         # the odometry's noise model (the same encoders and gyro) ...
         "motion_noise": {"a_rel": 0.03, "a_abs": 0.001, "gyro_abs": 0.001, "gyro_rel": 0.1},
         # ... and the sideways terms its increments cannot express, measured on the v1 floor
-        # (docs/localisation_results.md, "EKF calibration"): the robot moves 0.80 |forward
-        # dtheta| across the model's new heading in turns (the chord's 0.5 and 0.3 of tyre
-        # skid) and slips 0.55 % of the travel sideways; white-noise stds of 1.0 and 2 %
-        # (about 1.25x and 4x: the errors are correlated over a turn) put the 95 % ellipse
-        # around the truth on 90-98 % of steps (bench_calibration, v1)
+        # (bench_calibration --motion; docs/localisation_results.md, "v1 calibration"): the
+        # robot moves 0.78 |forward dtheta| across the model's new heading in turns (an arc
+        # chord's 0.5, the rest tyre skid) and slips 0.85 % of its travel sideways besides.
+        # As white noise they are set wider (1.0, 1.75 %: the real errors keep their sign
+        # through a turn, so they add up faster than independent draws); these put the
+        # truth in the 95 % ellipse on 0.93-0.97 of steps on all four v1 vehicles
         "lateral": {"a_turn": 1.0, "a_rel": 0.0175},
         "sensors": {
             "use_compass": False,

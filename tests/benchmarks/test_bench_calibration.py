@@ -16,7 +16,9 @@ from benchmarks.bench_calibration import (
     localiser_config,
     loss_events,
     mahalanobis2,
+    motion_residuals,
     rmse,
+    summarise,
 )
 
 
@@ -60,6 +62,51 @@ def test_localiser_specs():
     assert localiser_config("ekf", None) == {"name": "ekf"}
     with pytest.raises(ValueError, match="flag"):
         localiser_config("mcl:fast", None)
+
+
+def test_summarise_pools_the_episodes():
+    n = 100
+    true = np.zeros((n, 3))
+    est = np.zeros((n, 3))
+    est[:, 0] = 0.1  # 0.1 m off along x on every step
+    cov = np.broadcast_to(np.diag([0.01, 0.01, 0.01]), (n, 3, 3)).copy()  # std 0.1 m
+    ep = {"t": np.arange(n) * 0.05, "true": true, "est": est, "cov": cov,
+          "cross_track": np.full(n, 0.03), "success": True, "person": False}  # fmt: skip
+    other = {**ep, "cross_track": np.full(n, 0.04), "success": False, "person": True}
+    row = summarise([ep, other], 0.05)
+    assert row["rmse"] == pytest.approx(0.1) and row["coverage"] == 1.0  # m2 = 1 <= 5.991
+    assert row["cross_track_rms"] == pytest.approx(np.sqrt((0.03**2 + 0.04**2) / 2))
+    assert row["success"] == 0.5 and row["person_collisions"] == 0.5
+    assert row["hours"] == pytest.approx(2 * n * 0.05 / 3600)
+
+
+def test_motion_residuals_of_known_motions():
+    rng = np.random.default_rng(2)
+    n = 500
+    fwd = rng.uniform(0.01, 0.04, n)
+    turn = rng.normal(0.0, 0.03, n)
+
+    def episode(true_step):
+        poses = [np.zeros(3)]
+        for f, w in zip(fwd, turn, strict=True):
+            poses.append(true_step(poses[-1], f, w))
+        poses = np.array(poses)
+        return {"start": poses[0], "true": poses[1:], "forward": fwd, "turn": turn}
+
+    def model(p, f, w):  # the odometry equations: turn, then along the new heading
+        th = p[2] + w
+        return np.array([p[0] + f * np.cos(th), p[1] + f * np.sin(th), th])
+
+    def arc(p, f, w):  # a chord at the mid heading, the wheels 1 % short
+        th = p[2] + w / 2
+        return np.array([p[0] + 0.99 * f * np.cos(th), p[1] + 0.99 * f * np.sin(th), p[2] + w])
+
+    exact = motion_residuals([episode(model)])
+    assert abs(exact["lateral_turn"]) < 1e-9 and exact["lateral_slip"] < 1e-9
+    assert exact["forward_rel"] < 1e-9 and exact["turn_std"] < 1e-12
+    m = motion_residuals([episode(arc)])
+    assert m["lateral_turn"] == pytest.approx(-0.5 * 0.99, rel=1e-3)
+    assert m["forward_bias"] == pytest.approx(-0.01, abs=1e-3)
 
 
 def test_the_v1_ekf_belief_is_not_wildly_overconfident():

@@ -105,3 +105,26 @@ def test_wheel_base_error_makes_dead_reckoning_drift():
     assert wrong.pos_error("primary")[-1] < bl.THRESHOLD  # MCL corrects the model error
     with pytest.raises(ValueError, match="differential"):
         bl.run_episode(bl._base(vehicle="ackermann"), 0, 1.0, wheel_base_error=0.05)
+
+
+def test_v1_side_by_side_keeps_the_preset_and_the_gyro():
+    # on v1 an extra localiser gets the env's localiser config (the realistic preset: the gyro
+    # in the prediction) and the localiser's map: dead reckoning beside MCL equals the env's
+    # own dead reckoning, and differs from one that ignores the gyro
+    alone = bl.run_episode(bl._base(localiser="odometry"), 1, 3.0, env_id=bl.V1_ENV_ID)
+    beside = bl.run_episode(bl._base(), 1, 3.0, {"dr": {"name": "odometry"},
+                            "nogyro": {"name": "odometry", "use_gyro": False}},
+                            env_id=bl.V1_ENV_ID)  # fmt: skip
+    np.testing.assert_array_equal(alone.true, beside.true)
+    np.testing.assert_allclose(alone.est["primary"], beside.est["dr"], atol=1e-12)
+    assert not np.allclose(beside.est["dr"], beside.est["nogyro"])
+
+
+def test_v1_global_and_kidnap_structure():
+    rep = bl.run_v1([0], SHORT, log=lambda s: None)
+    (g,) = rep.global_
+    assert g["map"] == "rooms" and len(g["runs"]) == 1
+    (run,) = rep.kidnap["runs"]
+    assert run["jump"] > 1.0 and run["augmented_before"] < 0.3  # tracking before the kidnap
+    text = bl.markdown_v1(rep)
+    assert "v1 world" in text and "| augmented |" in text and "| rooms |" in text
