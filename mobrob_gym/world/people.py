@@ -21,6 +21,10 @@ Two kinds of walker (``beside_fraction`` of them walk beside the path, the rest 
   ``dwell_prob`` for up to ``dwell_max`` [s] (bounded: nobody stands on the path for long).
   A person does not start a crossing, nor pause on the path, while the robot is within
   ``yield_distance`` [m] (people let a moving machine pass).
+- **Keeping clear of the robot** (both kinds): a step that would end within ``keep_clear``
+  [m] of the robot's reference point, and closer than before, is not taken: the person stands
+  (a wanderer then picks another waypoint after a pause). So people do not walk into the
+  robot; the robot can still drive into a person, which is the controller's failure.
 - **Wandering.** A person walks in a straight line to a waypoint in the free space (within
   ``wander_range`` [m] along each axis, at least ``min_offset`` from the centre line, in line
   of sight: the straight walk stays ``radius`` clear of walls and clutter), pauses there for
@@ -103,6 +107,7 @@ class PeopleConfig:
         wander_range: a wanderer's next waypoint is at most this far along each axis [m].
         yield_distance: no crossing starts and no pause on the path with the robot this close [m].
         start_clearance: least distance from the robot's start to a person at placement [m].
+        keep_clear: people do not step closer to the robot than this [m] (0: they walk on).
         gap: least gap between two people at placement [m].
     """
 
@@ -122,6 +127,7 @@ class PeopleConfig:
     wander_range: float = 4.0  # [m]
     yield_distance: float = 2.0  # [m]
     start_clearance: float = 1.5  # [m]
+    keep_clear: float = 0.0  # [m]
     gap: float = 0.1  # [m]
 
     def __post_init__(self) -> None:
@@ -155,6 +161,7 @@ class PeopleConfig:
         check_positive(k + "wander_range", self.wander_range, "m")
         check_nonneg(k + "yield_distance", self.yield_distance, "m")
         check_nonneg(k + "start_clearance", self.start_clearance, "m")
+        check_nonneg(k + "keep_clear", self.keep_clear, "m")
         check_nonneg(k + "gap", self.gap, "m")
 
 
@@ -401,7 +408,8 @@ class People:
         if n == 0:
             return
         u = self.rng.random((n, 3))
-        walk_step(period, float(robot_xy[0]), float(robot_xy[1]), cfg.yield_distance, u,
+        walk_step(period, float(robot_xy[0]), float(robot_xy[1]), cfg.yield_distance,
+                  cfg.keep_clear, u,
                   self.modes, self.s, self.o, self.dir, self.side, self.crossing, self.dwell,
                   self.speed, self.positions, self._old, self.velocities, self.goal,
                   self._arrived, self._profile, _PROFILE_DS, self._cum, self._pts, self._nrm,

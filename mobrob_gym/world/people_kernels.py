@@ -89,19 +89,25 @@ def beside_step(idx, period, u, far, s, o, direction, side, crossing, dwell, spe
 
 
 @kernel
-def walk_step(period, robot_x, robot_y, yield_distance, u, modes, s, o, direction, side,
-              crossing, dwell, speed, positions, old, velocities, goal, arrived, profile,
+def walk_step(period, robot_x, robot_y, yield_distance, keep_clear, u, modes, s, o, direction,
+              side, crossing, dwell, speed, positions, old, velocities, goal, arrived, profile,
               prof_ds, cum, pts, nrm, seg_len, length, closed, ca, sa, dwell_prob, dwell_max,
               p_cross):  # pragma: no cover - compiled  # fmt: skip
     """One step of everyone (see :meth:`mobrob_gym.world.people.People.step`): a pausing
     person waits out ``period`` [s]; beside-walkers as :func:`beside_step`; wanderers walk
     ``speed * period`` towards their goal (``arrived[i]`` set on reaching it: the caller
-    picks the next). ``old`` gets the positions before, ``velocities`` the step's."""
+    picks the next). A step that would end closer than ``keep_clear`` [m] to the robot and
+    closer than before is not taken (the person stands; a wanderer also gets ``arrived``, so
+    the caller sends it elsewhere after a pause); ``keep_clear`` 0 never blocks. ``old`` gets
+    the positions before, ``velocities`` the step's."""
     for i in range(modes.shape[0]):
         ox = positions[i, 0]
         oy = positions[i, 1]
         old[i, 0] = ox
         old[i, 1] = oy
+        s0 = s[i]
+        o0 = o[i]
+        d0 = direction[i]
         arrived[i] = False
         waiting = dwell[i] > 0.0
         dwell[i] = max(dwell[i] - period, 0.0)
@@ -124,5 +130,15 @@ def walk_step(period, robot_x, robot_y, yield_distance, u, modes, s, o, directio
                     frac = step / max(dist, 1e-12)
                     positions[i, 0] = ox + frac * vx
                     positions[i, 1] = oy + frac * vy
+            if keep_clear > 0.0:
+                d_new = math.hypot(positions[i, 0] - robot_x, positions[i, 1] - robot_y)
+                if d_new < keep_clear and d_new < math.hypot(ox - robot_x, oy - robot_y):
+                    positions[i, 0] = ox
+                    positions[i, 1] = oy
+                    s[i] = s0
+                    o[i] = o0
+                    direction[i] = d0
+                    if modes[i] != 0:
+                        arrived[i] = True
         velocities[i, 0] = (positions[i, 0] - ox) / period
         velocities[i, 1] = (positions[i, 1] - oy) / period

@@ -89,11 +89,15 @@ class WorldRealismConfig:
 # - dusty floor 0.5, threshold 0.4: assumptions (no tyre-on-dust table found): between dry
 #   (0.8) and wet; a threshold is a smooth metal saddle at most 13 mm high (ADA 2010 Standards,
 #   404.2.5), so it is modelled as a traction loss, not a bump.
+# - keep_clear 0.8 m (harsh 0.6 m) from the robot's centre: people keep out of each other's
+#   "personal distance", 0.45-1.2 m between bodies (Hall, The Hidden Dimension, 1966); with a
+#   0.2 m person and the robot's ~0.3 m half-diagonal, 0.8 m leaves a 0.3 m gap, inside
+#   Hall's near band (harsh 0.1 m: people who barely notice the robot).
 # - counts, crossing rate (one crossing per person per 30 s, harsh 10 s), pauses, clutter
 #   clearances, furniture shift (0.5 m: a desk or cabinet moved since the map was made):
 #   assumptions of this benchmark, chosen to disturb the scan, not to block the path.
 REALISTIC = WorldRealismConfig(
-    people=PeopleConfig(count=4, radius=0.2, speed_mean=1.34, speed_std=0.26),
+    people=PeopleConfig(count=4, radius=0.2, speed_mean=1.34, speed_std=0.26, keep_clear=0.8),
     clutter=ClutterConfig(count=4, path_clearance=0.6),
     map_error=MapErrorConfig(
         wall_offset_std=0.02, n_moved_furniture=1, furniture_shift=0.5, n_shut_doors=1
@@ -102,7 +106,8 @@ REALISTIC = WorldRealismConfig(
 )
 HARSH = WorldRealismConfig(
     people=PeopleConfig(
-        count=8, radius=0.2, speed_mean=1.34, speed_std=0.26, cross_rate=0.1, dwell_prob=0.3
+        count=8, radius=0.2, speed_mean=1.34, speed_std=0.26, cross_rate=0.1, dwell_prob=0.3,
+        keep_clear=0.6,
     ),
     clutter=ClutterConfig(count=8, path_clearance=0.6),
     map_error=MapErrorConfig(

@@ -232,3 +232,36 @@ def test_realism_config_from_mapping_names_bad_keys():
         from_mapping(WorldRealismConfig, {"people": {"cuont": 3}}, where="world")
     with pytest.raises(ValueError, match=r"world\.clutter\.count"):
         from_mapping(WorldRealismConfig, {"clutter": {"count": -2}}, where="world")
+
+
+@pytest.mark.parametrize("beside_fraction", [0.0, 1.0])
+def test_people_keep_clear_of_the_robot(rooms, beside_fraction):
+    """No step ends within keep_clear of the robot closer than it began; without the rule the
+    same walkers do come that close (so the test can fail)."""
+    path, m = rooms
+    robot = np.asarray(path.point_at(3.0), dtype=np.float64)  # on the path, where people cross
+    closest = {}
+    for keep in (0.0, 0.8):
+        p = _people(path, m, seed=5, count=6, beside_fraction=beside_fraction, cross_rate=0.5,
+                    yield_distance=0.0, keep_clear=keep, start_clearance=0.0)  # fmt: skip
+        d_min = np.inf
+        for _ in range(1200):
+            before = np.hypot(*(p.positions - robot).T)
+            p.step(0.05, robot)
+            after = np.hypot(*(p.positions - robot).T)
+            if keep:
+                assert np.all((after >= keep) | (after >= before - 1e-12))
+            d_min = min(d_min, float(after[before >= keep].min(initial=np.inf)))
+        closest[keep] = d_min
+    assert closest[0.0] < 0.8 <= closest[0.8]
+
+
+def test_keep_clear_zero_is_the_walk_without_the_rule(rooms):
+    path, m = rooms
+    a = _people(path, m, seed=2, keep_clear=0.0)
+    b = _people(path, m, seed=2, keep_clear=1e-300)  # the rule on, but never met
+    robot = np.asarray(path.point_at(2.0), dtype=np.float64)
+    for _ in range(200):
+        a.step(0.05, robot)
+        b.step(0.05, robot)
+    np.testing.assert_array_equal(a.positions, b.positions)
