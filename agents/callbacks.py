@@ -77,6 +77,7 @@ class HeldOutEvalCallback(BaseCallback):
         self.freq = freq
         self._next = 0
         self.last_eval_step = -1
+        self.seconds = 0.0  # wall time in evaluate_now, all calls [s]
         self.best: tuple[float, float] | None = None
         best_file = run_dir / "best.json"
         if best_file.is_file():
@@ -98,6 +99,7 @@ class HeldOutEvalCallback(BaseCallback):
         from agents.evaluate import evaluate
         from agents.policies import PPOAgent
 
+        start = time.perf_counter()
         self.num_timesteps = self.last_eval_step = int(self.model.num_timesteps)
         agent = PPOAgent(self.model, self.model.get_vec_normalize_env(), name="training")
         result = evaluate(agent, self.suite, record="none")
@@ -117,6 +119,7 @@ class HeldOutEvalCallback(BaseCallback):
             self.run_dir / "evaluations.csv",
             {"timesteps": self.num_timesteps, "time": time.time(), **m},
         )
+        self.seconds += time.perf_counter() - start
         return m
 
 

@@ -78,6 +78,7 @@ class TrainResult:
     session_steps: int  # env steps done in this session [steps]
     wall_time: float  # in model.learn this session (final evaluation excluded) [s]
     interrupted: bool  # stopped by Ctrl-C (a checkpoint was saved)
+    eval_time: float = 0.0  # of wall_time, in the held-out evaluations [s]
 
     @property
     def steps_per_second(self) -> float:
@@ -210,6 +211,7 @@ def _learn(
     interrupted = False
     start = time.perf_counter()
     learn_end: float | None = None
+    final_eval = 0.0
     try:
         with watch:
             model.learn(
@@ -220,7 +222,9 @@ def _learn(
             )
             learn_end = time.perf_counter()
             if evaluator is not None and evaluator.last_eval_step != model.num_timesteps:
+                before = evaluator.seconds
                 evaluator.evaluate_now()  # the final model competes for best_model too
+                final_eval = evaluator.seconds - before  # not in wall_time
             if watch.requested:  # a SIGINT that landed where it was swallowed
                 raise KeyboardInterrupt
     except KeyboardInterrupt:
@@ -245,6 +249,7 @@ def _learn(
         session_steps=int(model.num_timesteps) - start_steps,
         wall_time=wall,
         interrupted=interrupted,
+        eval_time=evaluator.seconds - final_eval if evaluator is not None else 0.0,
     )
 
 
