@@ -1,6 +1,7 @@
 """Vectorised training envs: picklable factories; DummyVecEnv or SubprocVecEnv.
 
-- ``dummy``: SB3's DummyVecEnv, every env in this process (the fastest measured here).
+- ``dummy``: :class:`LeanDummyVecEnv`, SB3's DummyVecEnv (every env in this process, the
+  fastest measured here) without its deep copy of every step's infos.
 - ``subproc``: SB3's SubprocVecEnv, one process per env (forkserver).
 
 Scaling past one process is done with more runs, not more processes per run: several seeds
@@ -20,10 +21,41 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
-__all__ = ["make_env", "make_vec_env", "module_env_id"]
+__all__ = ["LeanDummyVecEnv", "make_env", "make_vec_env", "module_env_id"]
+
+
+class LeanDummyVecEnv(DummyVecEnv):
+    """SB3's ``DummyVecEnv`` whose ``step`` returns a shallow copy of each env's ``info``
+    instead of ``copy.deepcopy`` of them all.
+
+    The envs are stepped and reset exactly as ``DummyVecEnv`` does (same calls, same order,
+    same ``TimeLimit.truncated`` and ``terminal_observation`` keys, same observation, reward
+    and done buffers), so training is the same to the last bit (tested). Only the returned
+    info dicts differ in what they share: each is a new dict holding the env's values
+    themselves. That is safe when an env returns new values every step, as mobrob_gym's do
+    (its pose arrays and ``reward_terms`` are built afresh each step); the deep copy of 8 such
+    infos (two pose arrays, a dict of terms, a dozen scalars each) cost about as much as 10 %
+    of the rollout (BENCHMARKS.md, issue 18). A user's ``env_wrapper`` that mutated a value
+    it had already returned would show that change in earlier infos: use ``vec_env:
+    subproc`` (whose infos are pickled) for such a wrapper.
+    """
+
+    def step_wait(self):  # type: ignore[override]
+        for i in range(self.num_envs):
+            obs, self.buf_rews[i], terminated, truncated, info = self.envs[i].step(self.actions[i])
+            self.buf_infos[i] = info
+            self.buf_dones[i] = done = terminated or truncated
+            info["TimeLimit.truncated"] = truncated and not terminated
+            if done:
+                info["terminal_observation"] = obs
+                obs, self.reset_infos[i] = self.envs[i].reset()
+            self._save_obs(i, obs)
+        infos = [dict(info) for info in self.buf_infos]
+        return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
 
 
 def module_env_id(env_id: str) -> str:
@@ -73,7 +105,7 @@ def make_vec_env(
     if vec_env == "subproc":
         venv: VecEnv = SubprocVecEnv(fns, start_method="forkserver")
     elif vec_env == "dummy":
-        venv = DummyVecEnv(fns)
+        venv = LeanDummyVecEnv(fns)
     else:
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {vec_env!r}")
     venv.seed(seed)
