@@ -132,11 +132,23 @@ def vecnormalize_path(model_path: Path) -> Path | None:
 
 
 class _NormalisedPolicy:
-    """``model.predict`` on observations normalised by frozen VecNormalize statistics."""
+    """``model.predict`` on observations normalised by frozen VecNormalize statistics.
+
+    A deterministic batch of ``Box`` observations for SB3's plain ``ActorCriticPolicy``
+    (``MlpPolicy``) with a Gaussian action (PPO's default) takes a short path: the same
+    normalisation, the same actor modules and the same clipping as ``model.predict``, so the
+    same actions bit for bit (tested), without SB3's per-call overhead (the copy in
+    ``normalize_obs``, ``set_training_mode`` on every module, the action distribution
+    objects). That overhead was about three quarters of a 64x64 policy's ``predict`` on one
+    observation, and the held-out evaluation during training calls it once per step.
+    Anything else (stochastic actions, dict observations, other policies, an unbatched
+    observation) goes through ``model.predict``.
+    """
 
     def __init__(self, model: Any, vecnorm: Any | None) -> None:
         self.model = model
         self.vecnorm = vecnorm
+        self._fast = _fast_actor(model)
 
     def predict(
         self,
@@ -145,11 +157,59 @@ class _NormalisedPolicy:
         episode_start: Any = None,
         deterministic: bool = False,
     ) -> tuple[np.ndarray, Any]:
+        if deterministic and state is None and self._fast is not None:
+            actions = self._fast(observation, self.vecnorm)
+            if actions is not None:
+                return actions, None
         if self.vecnorm is not None and self.vecnorm.norm_obs:
             observation = self.vecnorm.normalize_obs(observation)
         return self.model.predict(
             observation, state=state, episode_start=episode_start, deterministic=deterministic
         )
+
+
+def _fast_actor(model: Any) -> Any:
+    """The short deterministic path of :class:`_NormalisedPolicy` for ``model``, or None
+    where it does not apply (anything but SB3's ``ActorCriticPolicy`` with a ``Box``
+    observation and a diagonal Gaussian ``Box`` action, unsquashed)."""
+    try:
+        import torch
+        from stable_baselines3.common.distributions import DiagGaussianDistribution
+        from stable_baselines3.common.policies import ActorCriticPolicy, BaseModel
+        from stable_baselines3.common.running_mean_std import RunningMeanStd
+    except ImportError:
+        return None
+    policy = getattr(model, "policy", None)
+    if (
+        type(policy) is not ActorCriticPolicy
+        or not isinstance(policy.observation_space, spaces.Box)
+        or not isinstance(policy.action_space, spaces.Box)
+        or not isinstance(policy.action_dist, DiagGaussianDistribution)
+        or policy.squash_output
+    ):
+        return None
+    obs_shape = tuple(policy.observation_space.shape)
+    act_shape = tuple(policy.action_space.shape)
+    low, high = policy.action_space.low, policy.action_space.high
+
+    def act(observation: Any, vecnorm: Any | None) -> np.ndarray | None:
+        if not isinstance(observation, np.ndarray) or observation.shape[1:] != obs_shape:
+            return None  # unbatched or not an array: model.predict handles it
+        if vecnorm is not None and vecnorm.norm_obs:
+            if not isinstance(vecnorm.obs_rms, RunningMeanStd):
+                return None
+            # VecNormalize.normalize_obs without its deepcopy (the same arithmetic)
+            observation = vecnorm._normalize_obs(observation, vecnorm.obs_rms).astype(np.float32)
+        if policy.training:
+            policy.set_training_mode(False)  # as model.predict does
+        with torch.no_grad():
+            obs = torch.as_tensor(observation, device=policy.device)
+            features = BaseModel.extract_features(policy, obs, policy.pi_features_extractor)
+            mean = policy.action_net(policy.mlp_extractor.forward_actor(features))
+        actions = mean.cpu().numpy().reshape((-1, *act_shape))
+        return np.clip(actions, low, high)
+
+    return act
 
 
 class PPOAgent(Agent):
