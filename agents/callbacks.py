@@ -152,8 +152,8 @@ class EpisodeLogCallback(BaseCallback):
             truncate_after(path, resume_from)
         self._fh: Any = None
         self._writer: Any = None
-        self._cte2: np.ndarray | None = None
-        self._n: np.ndarray | None = None
+        self._cte2: list[float] = []  # per env: sum of squared cross-track errors [m^2]
+        self._n: list[int] = []  # and their count
 
     def _on_training_start(self) -> None:
         new = not self.path.is_file() or self.path.stat().st_size == 0
@@ -162,26 +162,28 @@ class EpisodeLogCallback(BaseCallback):
         if new:
             self._writer.writerow(EPISODE_FIELDS)
         n = self.training_env.num_envs
-        self._cte2 = np.zeros(n)
-        self._n = np.zeros(n, dtype=np.int64)
+        self._cte2 = [0.0] * n
+        self._n = [0] * n
 
     def _on_step(self) -> bool:
         infos = self.locals["infos"]
-        dones = self.locals["dones"]
+        cte2, count = self._cte2, self._n
         for i, info in enumerate(infos):
             cte = info.get("cross_track_error")
             if cte is not None:
-                self._cte2[i] += float(cte) ** 2
-                self._n[i] += 1
-            if dones[i] and "episode" in info:
+                cte2[i] += cte * cte
+                count[i] += 1
+        for i in np.flatnonzero(self.locals["dones"]):
+            info = infos[i]
+            if "episode" in info:
                 ep = info["episode"]
                 success = info.get("is_success")
                 coll = info.get("collision")
-                rms = math.sqrt(self._cte2[i] / self._n[i]) if self._n[i] else ""
+                rms = math.sqrt(cte2[i] / count[i]) if count[i] else ""
                 self._writer.writerow(
                     [
                         self.num_timesteps,
-                        i,
+                        int(i),
                         float(ep["r"]),
                         int(ep["l"]),
                         "" if success is None else int(bool(success)),
@@ -190,8 +192,8 @@ class EpisodeLogCallback(BaseCallback):
                         round(time.time(), 3),
                     ]
                 )
-                self._cte2[i] = 0.0
-                self._n[i] = 0
+                cte2[i] = 0.0
+                count[i] = 0
         return True
 
     def _on_rollout_end(self) -> None:

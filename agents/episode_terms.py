@@ -31,10 +31,11 @@ class EpisodeTermsCallback(BaseCallback):
     def __init__(self, window: int | None = None) -> None:
         super().__init__()
         self.window = window
+        # per env, plain lists (indexing a numpy array per env and step costs more)
         self._sums: list[dict[str, float]] = []
-        self._loc_sum = np.zeros(0)
-        self._loc_max = np.zeros(0)
-        self._steps = np.zeros(0, dtype=np.int64)
+        self._loc_sum: list[float] = []
+        self._loc_max: list[float] = []
+        self._steps: list[int] = []
         self.episodes: deque[dict[str, float]] = deque()
 
     def _on_training_start(self) -> None:
@@ -42,34 +43,36 @@ class EpisodeTermsCallback(BaseCallback):
         size = self.window or int(getattr(self.model, "_stats_window_size", 100))
         self.episodes = deque(maxlen=size)
         self._sums = [{} for _ in range(n)]
-        self._loc_sum = np.zeros(n)
-        self._loc_max = np.zeros(n)
-        self._steps = np.zeros(n, dtype=np.int64)
+        self._loc_sum = [0.0] * n
+        self._loc_max = [0.0] * n
+        self._steps = [0] * n
 
     def _on_step(self) -> bool:
         infos = self.locals["infos"]
-        dones = self.locals["dones"]
+        loc_sum, loc_max, steps = self._loc_sum, self._loc_max, self._steps
         for i, info in enumerate(infos):
             terms = info.get("reward_terms")
             if terms is not None:
                 sums = self._sums[i]
+                get = sums.get
                 for name, value in terms.items():
-                    sums[name] = sums.get(name, 0.0) + float(value)
+                    sums[name] = get(name, 0.0) + value
             err = info.get("localisation_error")
             if err is not None:
-                self._loc_sum[i] += float(err)
-                self._loc_max[i] = max(self._loc_max[i], float(err))
-                self._steps[i] += 1
-            if dones[i]:
-                record = {f"reward_terms/{k}": v for k, v in self._sums[i].items()}
-                if self._steps[i]:
-                    record["localisation/error_mean"] = self._loc_sum[i] / self._steps[i]
-                    record["localisation/error_max"] = float(self._loc_max[i])
-                if record:
-                    self.episodes.append(record)
-                self._sums[i] = {}
-                self._loc_sum[i] = self._loc_max[i] = 0.0
-                self._steps[i] = 0
+                loc_sum[i] += err
+                if err > loc_max[i]:
+                    loc_max[i] = err
+                steps[i] += 1
+        for i in np.flatnonzero(self.locals["dones"]):
+            record = {f"reward_terms/{k}": float(v) for k, v in self._sums[i].items()}
+            if steps[i]:
+                record["localisation/error_mean"] = float(loc_sum[i]) / steps[i]
+                record["localisation/error_max"] = float(loc_max[i])
+            if record:
+                self.episodes.append(record)
+            self._sums[i] = {}
+            loc_sum[i] = loc_max[i] = 0.0
+            steps[i] = 0
         return True
 
     def means(self) -> dict[str, float]:
