@@ -139,8 +139,9 @@ class _NormalisedPolicy:
     normalisation, the same actor modules and the same clipping as ``model.predict``, so the
     same actions bit for bit (tested), without SB3's per-call overhead (the copy in
     ``normalize_obs``, ``set_training_mode`` on every module, the action distribution
-    objects). That overhead was about three quarters of a 64x64 policy's ``predict`` on one
-    observation, and the held-out evaluation during training calls it once per step.
+    objects). That overhead was two thirds of a 64x64 policy's ``predict`` on one observation
+    (1.05 ms against 0.36 ms, measured side by side), and the held-out evaluation during
+    training calls it once per step.
     Anything else (stochastic actions, dict observations, other policies, an unbatched
     observation) goes through ``model.predict``.
     """

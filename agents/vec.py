@@ -38,10 +38,10 @@ class LeanDummyVecEnv(DummyVecEnv):
     info dicts differ in what they share: each is a new dict holding the env's values
     themselves. That is safe when an env returns new values every step, as mobrob_gym's do
     (its pose arrays and ``reward_terms`` are built afresh each step); the deep copy of 8 such
-    infos (two pose arrays, a dict of terms, a dozen scalars each) cost about as much as 10 %
-    of the rollout (BENCHMARKS.md, issue 18). A user's ``env_wrapper`` that mutated a value
-    it had already returned would show that change in earlier infos: use ``vec_env:
-    subproc`` (whose infos are pickled) for such a wrapper.
+    infos (two pose arrays, a dict of terms, a dozen scalars each) took 3-5 % of a PPO
+    rollout (12 % under cProfile; BENCHMARKS.md, issue 18). A user's ``env_wrapper`` that
+    mutated a value it had already returned would show that change in earlier infos: use
+    ``vec_env: subproc`` (whose infos are pickled) for such a wrapper.
     """
 
     def step_wait(self):  # type: ignore[override]

@@ -48,6 +48,8 @@ def test_steps_resets_and_infos_are_dummy_vec_envs():
     for (oa, ra, da, ia), (ob, rb, db, ib) in zip(steps_a, steps_b, strict=True):
         assert np.array_equal(oa, ob) and np.array_equal(ra, rb) and np.array_equal(da, db)
         ends += int(da.sum())
+        for i in np.flatnonzero(db):  # the last observation, not the reset's that replaced it
+            assert not np.array_equal(ib[i]["terminal_observation"], ob[i])
         for x, y in zip(ia, ib, strict=True):
             assert x.keys() == y.keys()
             for key in x:
