@@ -192,6 +192,7 @@ def _fast_actor(model: Any) -> Any:
     obs_shape = tuple(policy.observation_space.shape)
     act_shape = tuple(policy.action_space.shape)
     low, high = policy.action_space.low, policy.action_space.high
+    device = policy.device  # a property that walks the parameters: once per predictor
 
     def act(observation: Any, vecnorm: Any | None) -> np.ndarray | None:
         if not isinstance(observation, np.ndarray) or observation.shape[1:] != obs_shape:
@@ -204,7 +205,7 @@ def _fast_actor(model: Any) -> Any:
         if policy.training:
             policy.set_training_mode(False)  # as model.predict does
         with torch.no_grad():
-            obs = torch.as_tensor(observation, device=policy.device)
+            obs = torch.as_tensor(observation, device=device)
             features = BaseModel.extract_features(policy, obs, policy.pi_features_extractor)
             mean = policy.action_net(policy.mlp_extractor.forward_actor(features))
         actions = mean.cpu().numpy().reshape((-1, *act_shape))
