@@ -48,6 +48,7 @@ Median over repeats, with the spread (min-max).
 from __future__ import annotations
 
 import argparse
+import copy
 import csv
 import statistics
 import tempfile
@@ -106,8 +107,8 @@ class _Phases(BaseCallback):
 
 class NullEnv(gym.Env):
     """The ceiling's env: given spaces, a fixed observation (the middle of a ``Box``; a
-    seeded sample otherwise), zero reward, ``terminated`` after ``episode_length`` steps,
-    an empty ``info``."""
+    seeded sample otherwise; a new copy every call, as gymnasium's checker asks and the real
+    env does), zero reward, ``terminated`` after ``episode_length`` steps, an empty ``info``."""
 
     def __init__(
         self, observation_space: spaces.Space, action_space: spaces.Space, episode_length: int
@@ -125,14 +126,17 @@ class NullEnv(gym.Env):
             self._obs = observation_space.sample()
         self._t = 0
 
+    def _fresh(self) -> Any:
+        return self._obs.copy() if isinstance(self._obs, np.ndarray) else copy.deepcopy(self._obs)
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._t = 0
-        return self._obs, {}
+        return self._fresh(), {}
 
     def step(self, action):
         self._t += 1
-        return self._obs, 0.0, self._t >= self.episode_length, False, {}
+        return self._fresh(), 0.0, self._t >= self.episode_length, False, {}
 
 
 def ceiling(config: PPOConfig, steps: int, episode_length: int, seed: int) -> dict[str, float]:
