@@ -45,6 +45,7 @@ from mobrob_gym.envs.tracking import PathTracker
 
 PARTS = (
     "physics",
+    "  of which people",
     "odometry",
     "sensors",
     "  of which scanner",
@@ -86,11 +87,15 @@ def _instrument(env: Any, timers: Timers) -> None:
     ep = env.episode_view  # the episode's live objects
     w = timers.wrap
     ep.world.step_control = w("physics", ep.world.step_control)
+    people = getattr(ep.world, "people", None)
+    if people is not None:
+        people.step = w("  of which people", people.step)
     veh = ep.vehicle
     veh.read_increments = w("odometry", veh.read_increments)
     ep.sensors.read = w("sensors", ep.sensors.read)
     if ep.sensors.scanner is not None:
-        ep.sensors.scanner.scan = w("  of which scanner", ep.sensors.scanner.scan)
+        sc = ep.sensors.scanner
+        sc.read = w("  of which scanner", sc.read)
     loc = ep.localiser
     loc.step = w("localiser", loc.step)
     loc.predict = w("  of which predict", loc.predict)
@@ -166,6 +171,7 @@ def table(results: dict[str, list[float]]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--env-id", default=DEFAULT_ID, help="e.g. mobrob_gym/PathFollow-v1")
     ap.add_argument("--vehicle", default="differential")
     ap.add_argument("--localiser", default="mcl")
     ap.add_argument("--steps", type=int, default=2000, help="steps per repeat")
@@ -173,11 +179,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = ap.parse_args(argv)
     print(f"bench_step_parts: {machine()}")
     print(
-        f"{args.vehicle} / {args.localiser}: {args.steps} steps x {args.repeats} repeats, "
-        "median [min-max] of the mean per step\n"
+        f"{args.env_id}, {args.vehicle} / {args.localiser}: {args.steps} steps x "
+        f"{args.repeats} repeats, median [min-max] of the mean per step\n"
     )
     res = measure(
-        lambda: gym.make(DEFAULT_ID, vehicle=args.vehicle, localiser=args.localiser),
+        lambda: gym.make(args.env_id, vehicle=args.vehicle, localiser=args.localiser),
         args.steps,
         args.repeats,
     )

@@ -74,7 +74,6 @@ from mobrob_gym.localisation.base import (
     increments_error,
     kind_masks,
 )
-from mobrob_gym.localisation.belief import summarise
 from mobrob_gym.localisation.config import MclConfig
 from mobrob_gym.localisation.free_space import (
     FreeSpaceSampler,
@@ -85,7 +84,12 @@ from mobrob_gym.localisation.gyro_odometry import GyroOdometry, encoder_motion
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField, cached_field
 from mobrob_gym.localisation.mcl_fused import FusedStep
-from mobrob_gym.localisation.mcl_kernels import combine_normalise, systematic_gather
+from mobrob_gym.localisation.mcl_kernels import (
+    cluster_summary,
+    combine_normalise,
+    pose_stats,
+    systematic_gather,
+)
 from mobrob_gym.localisation.mcl_weighting import joint_loglik, log_ema, temper
 from mobrob_gym.localisation.measurement import measurement_terms
 from mobrob_gym.localisation.resampling import distinct_indexes, get_resampler
@@ -453,11 +457,7 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         if self._p is None:
             return Estimate(np.zeros(3), np.zeros((3, 3)), 0.0, False)
         if self._estimate is None:
-            cfg = self.config
-            bounds = self._bounds()
-            pose, cov, _ = summarise(
-                self._p, self._w, bounds, cfg.cluster_radius, cfg.cluster_heading
-            )
+            pose, cov = self._summary()
             valid = (
                 not self._degenerate
                 and all(map(math.isfinite, pose.tolist()))
@@ -467,6 +467,32 @@ class MonteCarloLocaliser(FusedStep, Localiser):
             self._estimate = Estimate(pose, cov, self._ess / n, bool(valid))
         e = self._estimate
         return Estimate(e.pose.copy(), e.cov.copy(), e.ess_fraction, e.valid)
+
+    def _summary(self) -> tuple[np.ndarray, np.ndarray]:
+        """``belief.summarise(particles, weights, bounds, cluster_radius, cluster_heading)``'s
+        pose and covariance, the same floats, in at most two compiled calls
+        (:func:`~mobrob_gym.localisation.mcl_kernels.pose_stats`, then for a multimodal belief
+        :func:`~mobrob_gym.localisation.mcl_kernels.cluster_summary`); the unimodal test in
+        Python, as ``summarise`` writes it."""
+        cfg = self.config
+        p, w = self._p, self._w
+        if p.dtype != np.float64 or not p.flags.c_contiguous:
+            p = np.ascontiguousarray(p, dtype=np.float64)
+        mean, cov = np.empty(3), np.empty((3, 3))
+        pose_stats(p, w, mean, cov)
+        if not (all(map(math.isfinite, mean.tolist()))
+                and all(map(math.isfinite, cov.ravel().tolist()))):  # fmt: skip
+            return mean, cov
+        a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
+        major_var = 0.5 * (a + c) + math.sqrt(0.25 * (a - c) ** 2 + b * b)
+        if major_var <= cfg.cluster_radius**2 and cov[2, 2] <= cfg.cluster_heading**2:
+            return mean, cov
+        xmin, ymin, xmax, ymax = self._bounds()
+        cell = cfg.cluster_radius  # heaviest_cluster's grid
+        nx = max(1, math.ceil((xmax - xmin) / cell))
+        ny = max(1, math.ceil((ymax - ymin) / cell))
+        cluster_summary(p, w, xmin, ymin, nx, ny, cell, mean, cov)
+        return mean, cov
 
     def _bounds(self) -> tuple[float, float, float, float]:
         if self._map_bounds is not None:

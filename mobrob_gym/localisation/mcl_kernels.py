@@ -29,6 +29,7 @@ from mobrob_gym.jit import inline_kernel, kernel
 __all__ = [
     "ScanTables",
     "beam_sum",
+    "cluster_summary",
     "combine_normalise",
     "pose_stats",
     "scan_loglik",
@@ -314,3 +315,91 @@ def first_free(
             if found >= need:
                 return i + 1
     return m
+
+
+@kernel
+def cluster_summary(p, w, xmin, ymin, nx, ny, cell, pose, cov):  # pragma: no cover - compiled
+    """:func:`~mobrob_gym.localisation.belief.summarise`'s multimodal branch in one pass, the
+    same floats: the heaviest cluster's mask (:func:`~mobrob_gym.localisation.belief.
+    heaviest_cluster` on the grid of ``nx`` x ``ny`` cells of side ``cell`` [m] from ``(xmin,
+    ymin)``, which the caller works out as that function does), then, when the mask holds a
+    positive weight, the weighted mean pose of its particles into ``pose`` (3,) and the second
+    moment of all particles about it into ``cov`` (3, 3); returns whether it did (else
+    ``pose`` and ``cov`` are untouched). Weights are non-negative, so "a positive weight" is
+    "``w[mask].sum() > 0``"."""
+    n = p.shape[0]
+    two_pi = 2 * math.pi
+    ix = np.empty(n, dtype=np.int64)
+    iy = np.empty(n, dtype=np.int64)
+    hist = np.zeros((ny + 2, nx + 2))
+    for i in range(n):
+        a = int((p[i, 0] - xmin) / cell)
+        b = int((p[i, 1] - ymin) / cell)
+        a = min(max(a, 0), nx - 1)
+        b = min(max(b, 0), ny - 1)
+        ix[i] = a
+        iy[i] = b
+        hist[b + 1, a + 1] += w[i]
+    best = -math.inf
+    bx = 0
+    by = 0
+    for r in range(ny):  # the separable 3 x 3 box sum, argmax's first maximum
+        for c in range(nx):
+            v0 = (hist[r, c] + hist[r + 1, c]) + hist[r + 2, c]
+            v1 = (hist[r, c + 1] + hist[r + 1, c + 1]) + hist[r + 2, c + 1]
+            v2 = (hist[r, c + 2] + hist[r + 1, c + 2]) + hist[r + 2, c + 2]
+            v = (v0 + v1) + v2
+            if v > best:
+                best = v
+                bx = c
+                by = r
+    nb = 12  # belief._HEADING_BINS
+    scale = nb / two_pi
+    hh = np.zeros(nb)
+    members = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        m = abs(ix[i] - bx) <= 1 and abs(iy[i] - by) <= 1
+        members[i] = m
+        if m:
+            k = int(((p[i, 2] + math.pi) % two_pi) * scale)
+            hh[min(k, nb - 1)] += w[i]
+    top = -math.inf
+    pick = 0
+    for k in range(nb):
+        v = (hh[(k - 1) % nb] + hh[k]) + hh[(k + 1) % nb]
+        if v > top:
+            top = v
+            pick = k
+    width = two_pi / nb
+    centre = -math.pi + (pick + 0.5) * width
+    half = 1.5 * width
+    mask = np.empty(n, dtype=np.bool_)
+    any_in = False
+    for i in range(n):
+        inside = members[i] and abs((p[i, 2] - centre + math.pi) % two_pi - math.pi) <= half
+        mask[i] = inside
+        any_in = any_in or inside
+    if not any_in:
+        mask = members
+    total = 0.0
+    sx = 0.0
+    sy = 0.0
+    ss = 0.0
+    sc = 0.0
+    positive = False
+    for i in range(n):
+        if mask[i]:
+            wi = w[i]
+            positive = positive or wi > 0.0
+            total += wi
+            sx += wi * p[i, 0]
+            sy += wi * p[i, 1]
+            ss += wi * math.sin(p[i, 2])
+            sc += wi * math.cos(p[i, 2])
+    if not positive:
+        return False
+    pose[0] = sx / total
+    pose[1] = sy / total
+    pose[2] = math.atan2(ss, sc)
+    second_moment(p, w, pose, cov)
+    return True
