@@ -28,6 +28,7 @@ from mobrob_gym.jit import inline_kernel, kernel
 
 __all__ = [
     "ScanTables",
+    "beam_skip_table",
     "beam_sum",
     "cluster_summary",
     "combine_normalise",
@@ -403,3 +404,57 @@ def cluster_summary(p, w, xmin, ymin, nx, ny, cell, pose, cov):  # pragma: no co
     pose[2] = math.atan2(ss, sc)
     second_moment(p, w, pose, cov)
     return True
+
+
+@kernel
+def beam_skip_table(p, c, s, r, scan, distance, skip, table, used):  # pragma: no cover
+    """Beam skipping's per-beam pass (:meth:`~mobrob_gym.localisation.scan_model.
+    ScanLikelihood.per_beam` and :func:`~mobrob_gym.localisation.scan_model.beam_skip_mask`,
+    the same floats): for the particles ``p`` (N, 3) with heading cosines ``c`` and sines
+    ``s`` (N,) (numpy's, as ``per_beam`` takes them) and the beams of ``r`` (B,) with a
+    return (``0 <= r < max_range``; ``nb`` of them), ``table[i, q]`` (N, >= nb) gets the
+    likelihood-field table and the wall ``distance`` (flat, as the table) decides the beams
+    ``used[q]`` (>= nb,); ``skip`` is ``(skip_distance [m], threshold [-], error_threshold
+    [-])``. Returns ``(nb, n_used)``."""
+    t = ScanTables(*scan)
+    skip_distance, threshold, error_threshold = skip
+    nb = 0
+    bx = np.empty(r.shape[0])
+    by = np.empty(r.shape[0])
+    for j in range(r.shape[0]):
+        rj = r[j]
+        if rj >= 0.0 and rj < t.max_range:
+            bx[nb] = rj * t.cos_b[j]
+            by[nb] = rj * t.sin_b[j]
+            nb += 1
+    n = p.shape[0]
+    xmax = t.nx - 1.0
+    ymax = t.ny - 1.0
+    near = np.zeros(nb, dtype=np.int64)
+    for i in range(n):
+        ci = c[i]
+        si = s[i]
+        gx0 = (p[i, 0] - t.x0) * t.inv_res
+        gy0 = (p[i, 1] - t.y0) * t.inv_res
+        for q in range(nb):
+            gx = gx0 + (ci * bx[q] - si * by[q]) * t.inv_res
+            gy = gy0 + (si * bx[q] + ci * by[q]) * t.inv_res
+            gx = gx if gx > 0.0 else 0.0  # NaN too (nan_to_num, then clip)
+            gx = gx if gx < xmax else xmax
+            gy = gy if gy > 0.0 else 0.0
+            gy = gy if gy < ymax else ymax
+            cell = int(gy) * t.nx + int(gx)
+            table[i, q] = np.float64(t.table[cell])
+            if distance[cell] < skip_distance:
+                near[q] += 1
+    n_used = 0
+    for q in range(nb):
+        u = near[q] / n > threshold
+        used[q] = u
+        if u:
+            n_used += 1
+    if nb - n_used >= error_threshold * nb:
+        for q in range(nb):
+            used[q] = True
+        n_used = nb
+    return nb, n_used

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
-from mobrob_gym.localisation.mcl_kernels import ScanTables, scan_loglik_ranges
+from mobrob_gym.localisation.mcl_kernels import ScanTables, beam_skip_table, scan_loglik_ranges
 
 __all__ = ["ScanLikelihood", "beam_skip_mask"]
 
@@ -96,7 +96,10 @@ class ScanLikelihood:
         )  # fmt: skip
         self._args = tuple(self.tables)  # what the kernel gets (see mcl_kernels.ScanTables)
         # (skip_distance [m], threshold [-], error_threshold [-]) or None: no beam skipping
-        self.beam_skip = beam_skip
+        self.beam_skip = None if beam_skip is None else tuple(float(v) for v in beam_skip)
+        self._distance = np.ascontiguousarray(field.distance, dtype=np.float64).reshape(-1)
+        self._table = np.empty((max(1, int(capacity)), self.beam_subset.size))  # per beam
+        self._used = np.empty(self.beam_subset.size, dtype=np.bool_)
         self.n_skipped = 0  # beams left out by beam skipping at the last call
 
     def used_beams(self, ranges: np.ndarray) -> np.ndarray:
@@ -117,14 +120,26 @@ class ScanLikelihood:
             self._out = np.empty(max(n, 2 * self._out.shape[0]))
         out = self._out[:n]
         if self.beam_skip is not None:
-            table, dist = self.per_beam(p, r)
-            used = beam_skip_mask(dist, *self.beam_skip)
-            self.n_used = int(used.sum())
-            self.n_skipped = used.size - self.n_used
-            out[:] = table[:, used].sum(axis=1)
+            out[:] = self._skip_sum(p, r)
             return out
         self.n_used = scan_loglik_ranges(p, r, self._args, out)
         return out
+
+    def _skip_sum(self, p: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """The beam-skipped sum ``(N,)``: :meth:`per_beam` and :func:`beam_skip_mask` in one
+        compiled pass (:func:`~mobrob_gym.localisation.mcl_kernels.beam_skip_table`, the
+        same floats; the heading's cosine and sine from numpy, as there), then numpy's own
+        row sum over the used beams (the reference's summation order)."""
+        n = p.shape[0]
+        if self._table.shape[0] < n:
+            self._table = np.empty((max(n, 2 * self._table.shape[0]), self.beam_subset.size))
+        table = self._table[:n]
+        th = p[:, 2]
+        nb, n_used = beam_skip_table(p, np.cos(th), np.sin(th), r, self._args,
+                                     self._distance, self.beam_skip, table, self._used)  # fmt: skip
+        self.n_used = n_used
+        self.n_skipped = nb - n_used
+        return table[:, :nb][:, self._used[:nb]].sum(axis=1)
 
     def per_beam(self, particles: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The table's value ``(N, b)`` and the distance to the nearest wall ``(N, b)`` [m]
