@@ -45,6 +45,7 @@ import math
 
 import numpy as np
 
+from mobrob_gym.jit import kernel
 from mobrob_gym.world.kinematics import (
     MOTION_UNICYCLE,
     AckermannOdometry,
@@ -52,9 +53,11 @@ from mobrob_gym.world.kinematics import (
     OdometryModel,
     TricycleOdometry,
     _advance,
+    move_poses,
 )
 
-__all__ = ["MAX_VIRTUAL_STEER", "GyroOdometry", "encoder_motion", "gyro_increments"]
+__all__ = ["MAX_VIRTUAL_STEER", "GyroOdometry", "encoder_forward", "encoder_motion",
+           "gyro_increments"]  # fmt: skip
 
 MAX_VIRTUAL_STEER = 1.2  # [rad] bound on a rewritten Ackermann angle (tan grows without bound)
 
@@ -137,3 +140,16 @@ def encoder_motion(model: OdometryModel, increments: np.ndarray) -> tuple[float,
     sin(dtheta)`` of the step from the origin; exact for models of the stock form)."""
     x, y, th = (float(v) for v in model.propagate(_ORIGIN, increments))
     return x * math.cos(th) + y * math.sin(th), th
+
+
+@kernel
+def encoder_forward(inc, model, c0, c1):  # pragma: no cover - compiled
+    """:func:`encoder_motion`'s forward travel [m] for a stock model's compiled motion
+    ``(model, c0, c1)`` (``model.compiled_motion()``): ``propagate`` from the origin
+    (:func:`~mobrob_gym.world.kinematics.move_poses`), then ``x cos(theta) + y sin(theta)``,
+    the same arithmetic, so the same float."""
+    origin = np.zeros((1, 3))
+    out = np.empty((1, 3))
+    move_poses(origin, inc.reshape(1, inc.shape[0]), model, c0, c1, out)
+    th = out[0, 2]
+    return out[0, 0] * math.cos(th) + out[0, 1] * math.sin(th)

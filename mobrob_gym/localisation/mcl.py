@@ -80,7 +80,7 @@ from mobrob_gym.localisation.free_space import (
     cached_sampler,
     supports_fast_sampling,
 )
-from mobrob_gym.localisation.gyro_odometry import GyroOdometry, encoder_motion
+from mobrob_gym.localisation.gyro_odometry import GyroOdometry, encoder_forward, encoder_motion
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField, cached_field
 from mobrob_gym.localisation.mcl_fused import FusedStep
@@ -200,6 +200,9 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         self._loglik = np.empty(0)  # step()'s log-likelihood (kept for tempering)
         own = all(getattr(type(self), m) is getattr(MonteCarloLocaliser, m)
                   for m in ("predict", "update", "estimate", "resample_if_due"))  # fmt: skip
+        # step() without a measurement term as one compiled pass (mcl_fused.FusedStep)
+        self._motion_only = self._motion is not None and self._fast_resample and not cfg.kld and own
+        self._motion_noise = np.empty((0, self._k))  # its motion noise draws
         self._fused = (  # step() in one compiled pass (mcl_fused.FusedStep)
             self._motion is not None and self._fast_resample and not cfg.kld
             and self._scan is not None and own and not cfg.scan.beam_skip
@@ -351,6 +354,10 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         dtheta = float(dtheta)
         if not math.isfinite(dtheta):
             raise ValueError(f"dtheta must be finite [rad], got {dtheta}")
+        u = increments
+        if (self._motion is not None and type(u) is np.ndarray and u.dtype == np.float64
+                and u.shape == (self._k,) and u.flags.c_contiguous):  # fmt: skip
+            return np.array([encoder_forward(u, *self._motion), dtheta])  # the same float
         return np.array([encoder_motion(self.model, increments)[0], dtheta])
 
     # -- resampling -------------------------------------------------------------------------
@@ -458,15 +465,19 @@ class MonteCarloLocaliser(FusedStep, Localiser):
             return Estimate(np.zeros(3), np.zeros((3, 3)), 0.0, False)
         if self._estimate is None:
             pose, cov = self._summary()
-            valid = (
-                not self._degenerate
-                and all(map(math.isfinite, pose.tolist()))
-                and all(map(math.isfinite, cov.ravel().tolist()))
-            )
-            n = self._p.shape[0]
-            self._estimate = Estimate(pose, cov, self._ess / n, bool(valid))
+            self._estimate = self._estimate_of(pose, cov)
         e = self._estimate
         return Estimate(e.pose.copy(), e.cov.copy(), e.ess_fraction, e.valid)
+
+    def _estimate_of(self, pose: np.ndarray, cov: np.ndarray) -> Estimate:
+        """The :class:`Estimate` of the summary ``pose``, ``cov`` (invalid when degenerate or
+        not finite)."""
+        valid = (
+            not self._degenerate
+            and all(map(math.isfinite, pose.tolist()))
+            and all(map(math.isfinite, cov.ravel().tolist()))
+        )
+        return Estimate(pose, cov, self._ess / self._p.shape[0], bool(valid))
 
     def _summary(self) -> tuple[np.ndarray, np.ndarray]:
         """``belief.summarise(particles, weights, bounds, cluster_radius, cluster_heading)``'s
@@ -474,12 +485,18 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         (:func:`~mobrob_gym.localisation.mcl_kernels.pose_stats`, then for a multimodal belief
         :func:`~mobrob_gym.localisation.mcl_kernels.cluster_summary`); the unimodal test in
         Python, as ``summarise`` writes it."""
-        cfg = self.config
         p, w = self._p, self._w
         if p.dtype != np.float64 or not p.flags.c_contiguous:
             p = np.ascontiguousarray(p, dtype=np.float64)
         mean, cov = np.empty(3), np.empty((3, 3))
         pose_stats(p, w, mean, cov)
+        return self._summary_after_stats(p, w, mean, cov)
+
+    def _summary_after_stats(
+        self, p: np.ndarray, w: np.ndarray, mean: np.ndarray, cov: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_summary` from ``pose_stats``'s ``mean`` and ``cov`` of ``p``, ``w`` on."""
+        cfg = self.config
         if not (all(map(math.isfinite, mean.tolist()))
                 and all(map(math.isfinite, cov.ravel().tolist()))):  # fmt: skip
             return mean, cov

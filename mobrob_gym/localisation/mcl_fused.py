@@ -65,19 +65,21 @@ from mobrob_gym.localisation.mcl_kernels import (
     ScanTables,
     beam_sum,
     combine_normalise,
+    pose_stats,
     second_moment,
     systematic_gather,
     used_beam_points,
 )
 from mobrob_gym.localisation.measurement import finite_compass, finite_pair
 from mobrob_gym.localisation.resampling import distinct_indexes
-from mobrob_gym.world.kinematics import noise_std, noised_motion
+from mobrob_gym.world.kinematics import noise_std, noised_motion, propagate_noised
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 
 __all__ = ["STATUS_MULTIMODAL", "STATUS_NONFINITE", "STATUS_NO_TERMS", "STATUS_UNIMODAL",
-           "FusedStep", "MotionTables", "StepTables", "frozen", "mcl_step"]  # fmt: skip
+           "FusedStep", "MotionTables", "StepTables", "frozen", "mcl_step",
+           "motion_summary"]  # fmt: skip
 
 STATUS_NO_TERMS, STATUS_UNIMODAL, STATUS_MULTIMODAL, STATUS_NONFINITE = 0, 1, 2, 3
 _NO_GPS, _NO_INDEX, _NO_ROWS = np.zeros(0), np.zeros(0, np.int64), np.zeros((0, 3))
@@ -192,13 +194,38 @@ def mcl_step(
     return nb, log_total, ess, STATUS_MULTIMODAL
 
 
+@kernel
+def motion_summary(p, w, resampling, u, z, motion, weights, out, mean, cov):  # pragma: no cover
+    """A step without a measurement term (a step between scans): ``resample_if_due``'s
+    resampling (``resampling`` as :func:`mcl_step`'s, on ``p`` (N, 3) and ``w`` (N,)), the
+    motion of :func:`~mobrob_gym.world.kinematics.propagate_noised` (``u`` (k,), the draws
+    ``z`` (N, k), ``motion`` a :class:`MotionTables`) into ``out`` (N, 3), then
+    :func:`~mobrob_gym.localisation.mcl_kernels.pose_stats` of ``out`` with ``weights`` (N,)
+    (the uniform ones after a resampling, else ``w``) into ``mean`` (3,) and ``cov`` (3, 3):
+    the kernels that ``predict`` and ``estimate`` call, in one call, so the same floats."""
+    t = MotionTables(*motion)
+    due, u0, slots, poses = resampling
+    src = p
+    if due:
+        scratch = np.empty((out.shape[0], 3))  # the resampled set
+        systematic_gather(p, w, u0, scratch)
+        for j in range(slots.shape[0]):
+            for c in range(3):
+                scratch[slots[j], c] = poses[j, c]
+        src = scratch
+    propagate_noised(src, u, t.rel, t.absolute, z, t.model, t.c0, t.c1, out)
+    pose_stats(out, weights, mean, cov)
+
+
 class FusedStep:
     """:meth:`step` through :func:`mcl_step`: the base class of
     :class:`~mobrob_gym.localisation.mcl.MonteCarloLocaliser`, which provides the state and
     the methods used here (``_fused`` says whether the filter allows the fused pass)."""
 
     _fused: bool
+    _motion_only: bool
     _step_tables_kept: tuple | None = None
+    _motion_tables_kept: tuple | None = None
 
     def step(self: Any, increments: np.ndarray, readings: Any) -> Estimate:
         """:meth:`predict`, :meth:`update`, :meth:`estimate` in one compiled pass
@@ -210,6 +237,8 @@ class FusedStep:
         methods check the readings in ``update``, after ``predict`` moved the particles). The
         returned estimate's arrays are read-only (the filter keeps them for :meth:`estimate`,
         which returns copies)."""
+        if self._motion_only and not self._has_terms(readings):
+            return self._motion_step(increments, readings)
         if not self._fused:
             return frozen(super().step(increments, readings))
         sm = self.config.sensors
@@ -264,6 +293,80 @@ class FusedStep:
             return frozen(self.estimate())
         terms = n_used + (gps is not None) + (compass is not None)
         return self._after_fused(prior, ll, logw, w, mean, cov, log_total, ess, status, terms)
+
+    def _has_terms(self: Any, readings: Any) -> bool:
+        """Whether ``update(readings)`` would weigh with anything (``joint_loglik``'s terms:
+        a scan, GPS, a compass reading, beacon sightings, each where the filter uses it);
+        a scan of max-range beams only counts here, though it weighs with nothing."""
+        sm = self.config.sensors
+        if self._scan is not None and getattr(readings, "ranges", None) is not None:
+            return True
+        if sm.use_gps and getattr(readings, "gps", None) is not None:
+            return True
+        if sm.use_compass and getattr(readings, "compass", None) is not None:
+            return True
+        if sm.use_beacons:
+            beacons = getattr(readings, "beacons", None)
+            return beacons is not None and bool(np.size(beacons))
+        return False
+
+    def _motion_step(self: Any, increments: np.ndarray, readings: Any) -> Estimate:
+        """``predict``, ``update`` (which has nothing to weigh with) and ``estimate`` of a
+        step without a measurement term, through :func:`motion_summary`: the same checks,
+        draws (in ``resample_if_due``'s and ``predict``'s order), state and floats as the
+        three methods."""
+        turn = gyro_turn(readings) if self.use_gyro else None
+        self._require()
+        u = np.asarray(increments, dtype=np.float64)
+        if u.shape != (self._k,) or not all(map(math.isfinite, u.tolist())):
+            raise increments_error(increments, self.model, self._k)
+        if turn is not None:
+            u = self.gyro_motion(u, turn)
+        elif not u.flags.c_contiguous:
+            u = np.ascontiguousarray(u)
+        p, rng, cfg = self._p, self.rng, self.config
+        n = p.shape[0]
+        n_inject = int(self.injection_probability() * n + 0.5)  # resample_if_due's draws
+        self.last_injected = 0
+        resample = not (self._ess >= cfg.resample_threshold * n and n_inject == 0)
+        u0, index, rows = 0.0, _NO_INDEX, _NO_ROWS
+        if resample:
+            u0 = rng.random()
+            if n_inject > 0:
+                n_inject = min(n_inject, n)
+                rows = self._injected_poses(n_inject)
+                index = distinct_indexes(rng, n, n_inject)
+        z = self._motion_noise
+        if z.shape != (n, u.shape[0]):
+            z = self._motion_noise = np.empty((n, u.shape[0]))
+        rng.standard_normal(out=z)  # predict's draws
+        weights = self._uniform_for(n)[1] if resample else self._w
+        out, mean, cov = np.empty_like(p), np.empty(3), np.empty((3, 3))
+        motion_summary(p, self._w, (resample, u0, index, rows), u, z,
+                       self._motion_tables(turn is not None), weights, out, mean, cov)  # fmt: skip
+        if resample:
+            self._set(out)
+            self.n_resamples += 1
+            if n_inject > 0:
+                self.last_injected = n_inject
+                self.total_injected += n_inject
+        else:
+            self._p = out
+        pose, cov = self._summary_after_stats(out, self._w, mean, cov)
+        est = self._estimate_of(pose, cov)
+        est.pose.flags.writeable = est.cov.flags.writeable = False
+        self._estimate = est
+        return est
+
+    def _motion_tables(self: Any, gyro: bool) -> tuple:
+        """The :class:`MotionTables` of the encoders' or (``gyro``) the gyro-aided motion, as
+        plain tuples (built once)."""
+        if self._motion_tables_kept is None:
+            self._motion_tables_kept = (
+                tuple(MotionTables(self._std_rel, self._std_abs, *self._motion)),
+                tuple(MotionTables(self._gyro_std_rel, self._gyro_std_abs, *self._gyro_motion)),
+            )
+        return self._motion_tables_kept[1 if gyro else 0]
 
     def _step_tables(self: Any, gyro: bool = False) -> tuple:
         """:class:`StepTables` of this filter as nested plain tuples (built once each): the

@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from mobrob_gym.localisation import MclConfig
+from mobrob_gym.localisation.base import Localiser
 from mobrob_gym.localisation.belief import summarise
 from mobrob_gym.localisation.likelihood_field import likelihood_field_for
 from mobrob_gym.localisation.mcl import MonteCarloLocaliser
 from mobrob_gym.localisation.scan_model import ScanLikelihood, beam_skip_mask
-from mobrob_gym.sensors import RangeScanner, RangeScannerConfig
+from mobrob_gym.sensors import RangeScanner, RangeScannerConfig, SensorReadings
+from mobrob_gym.world.kinematics import AckermannOdometry, DiffDriveOdometry, TricycleOdometry
 
 
 def _clouds(rng: np.random.Generator, n: int, modes: int) -> np.ndarray:
@@ -76,3 +80,59 @@ def test_the_compiled_beam_skip_is_the_numpy_one(room, threshold: float) -> None
         assert model.n_used == n_used
         skipped += model.n_skipped
     assert skipped > 0  # some beams were skipped, so the mask was exercised
+
+
+def _methods_step(loc: MonteCarloLocaliser, u: np.ndarray, readings) -> object:
+    """``Localiser.step``: the three methods, as the filter ran them before its compiled
+    no-measurement path."""
+    return Localiser.step(loc, u, readings)
+
+
+def _state(loc: MonteCarloLocaliser) -> tuple:
+    e = loc.estimate()
+    return (loc.particles.tobytes(), loc.weights.tobytes(), loc.ess, e.pose.tobytes(),
+            e.cov.tobytes(), e.ess_fraction, e.valid, loc.n_resamples, loc.last_injected,
+            loc.total_injected, str(loc.rng.bit_generator.state))  # fmt: skip
+
+
+@pytest.mark.parametrize("use_gyro", [False, True])
+@pytest.mark.parametrize("kind", ["differential", "tricycle", "ackermann"])
+def test_the_step_between_scans_is_the_three_methods_bit_for_bit(
+    room, scanner, use_gyro: bool, kind: str
+) -> None:
+    model = {"differential": DiffDriveOdometry(0.3), "tricycle": TricycleOdometry(0.4),
+             "ackermann": AckermannOdometry(0.4)}[kind]  # fmt: skip
+    base = MclConfig()
+    cfg = MclConfig(scan=dataclasses.replace(base.scan, beam_skip=use_gyro),
+                    sensors=dataclasses.replace(base.sensors, use_compass=False))  # fmt: skip
+    rng = np.random.default_rng(7)
+    loc = MonteCarloLocaliser(model, room, scanner, cfg, np.random.default_rng(1),
+                              use_gyro=use_gyro)  # fmt: skip
+    loc.reset(np.array([2.0, 2.0, 0.3]), np.array([0.1, 0.1, 0.05]))
+    truth = np.array([2.0, 2.0, 0.3])
+    fast_steps = injected = 0
+    for k in range(120):
+        u = np.abs(rng.normal(0.02, 0.005, model.n_increments))
+        if kind != "differential":
+            u[-1] = rng.uniform(-0.3, 0.3)
+        truth = model.propagate(truth, u)
+        gyro = 0.2 + rng.normal(0.0, 0.01)
+        if k % 6 == 0:  # a scan (weights change, the ESS drops, resampling comes due)
+            ranges = scanner.scan(truth + np.array([0.3, 0.0, 0.0]), rng)  # a biased scan: low ESS
+            readings = SensorReadings(ranges, None, None, gyro, None, 0.0)
+        else:
+            readings = SensorReadings(None, None, None, gyro, None, 0.0)
+        readings.dt = 0.1
+        if k == 60:  # a wide, multimodal belief: the cluster branch of the summary
+            loc.load_belief(_clouds(rng, 300, 3), rng.random(300))
+        ref = copy.deepcopy(loc)
+        est = loc.step(u, readings)
+        if readings.ranges is None:
+            want = _methods_step(ref, u, readings)
+        else:  # a scan step: the same (fused or methods) path on both
+            want = ref.step(u, readings)
+        assert np.array_equal(est.pose, want.pose) and np.array_equal(est.cov, want.cov)
+        assert _state(loc) == _state(ref)
+        fast_steps += readings.ranges is None
+        injected += loc.last_injected
+    assert fast_steps > 90 and loc.n_resamples > 3 and injected > 0
