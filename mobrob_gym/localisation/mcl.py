@@ -52,7 +52,11 @@ measurement before any estimate sees them.
   else ``n_particles``); **tracking**: Gaussian about the given pose with std ``spread``.
 
 :meth:`MonteCarloLocaliser.step` runs the three phases as one compiled pass where the filter
-allows it (``mcl_fused.py``: the same draws, the same results to rounding).
+allows it (``mcl_fused.py``: the same draws, the same results to rounding). A step without a
+measurement term (between two scans of a scanner with a ``scan_rate``) is one compiled call
+(``mcl_fused.motion_summary``) with the very floats of the three methods, beam skipping or
+not; the estimate's rule (``belief.summarise``) and beam skipping's per-beam pass are compiled
+with the same floats too (``mcl_kernels.cluster_summary``, ``beam_skip_table``).
 
 All randomness comes from the Generator given at construction: same seed, same results.
 """

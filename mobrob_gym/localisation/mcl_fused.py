@@ -234,9 +234,12 @@ class FusedStep:
         systematic resampler, no KLD, a scan model, none of the three methods overridden by a
         subclass, and this step a scan and no beacon sighting; else the three methods. On the
         compiled path bad input raises before the belief or the generator changes (the three
-        methods check the readings in ``update``, after ``predict`` moved the particles). The
-        returned estimate's arrays are read-only (the filter keeps them for :meth:`estimate`,
-        which returns copies)."""
+        methods check the readings in ``update``, after ``predict`` moved the particles). A
+        step without a measurement term (no scan, GPS, compass or beacon reading that the
+        filter uses) runs :func:`motion_summary` instead whenever the filter has a stock
+        model, the systematic resampler and no KLD (beam skipping or not): the three
+        methods' floats, bit for bit. The returned estimate's arrays are read-only (the
+        filter keeps them for :meth:`estimate`, which returns copies)."""
         if self._motion_only and not self._has_terms(readings):
             return self._motion_step(increments, readings)
         if not self._fused:

@@ -12,6 +12,7 @@ import pytest
 from mobrob_gym.localisation import MclConfig
 from mobrob_gym.localisation.base import Localiser
 from mobrob_gym.localisation.belief import summarise
+from mobrob_gym.localisation.gyro_odometry import encoder_forward, encoder_motion
 from mobrob_gym.localisation.likelihood_field import likelihood_field_for
 from mobrob_gym.localisation.mcl import MonteCarloLocaliser
 from mobrob_gym.localisation.scan_model import ScanLikelihood, beam_skip_mask
@@ -136,3 +137,18 @@ def test_the_step_between_scans_is_the_three_methods_bit_for_bit(
         fast_steps += readings.ranges is None
         injected += loc.last_injected
     assert fast_steps > 90 and loc.n_resamples > 3 and injected > 0
+
+
+MODELS = [DiffDriveOdometry(0.3), TricycleOdometry(0.4), TricycleOdometry(0.4, rear_steered=True),
+          AckermannOdometry(0.4)]  # fmt: skip
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_the_compiled_encoder_forward_is_encoder_motion(model) -> None:
+    rng = np.random.default_rng(11)
+    k = model.n_increments
+    for _ in range(3000):
+        u = rng.normal(0.0, 0.05, k)
+        if not isinstance(model, DiffDriveOdometry):
+            u[-1] = rng.uniform(-1.0, 1.0)  # a steering angle [rad]
+        assert encoder_forward(u, *model.compiled_motion()) == encoder_motion(model, u)[0]
