@@ -3,6 +3,7 @@
 Run::
 
     .venv/bin/python -m benchmarks.bench_step_parts                    # default env
+    .venv/bin/python -m benchmarks.bench_step_parts --env-id mobrob_gym/PathFollow-v1
     .venv/bin/python -m benchmarks.bench_step_parts --vehicle ackermann --localiser ekf
     .venv/bin/python -m benchmarks.bench_step_parts --steps 2000 --repeats 5
 
@@ -10,12 +11,15 @@ How: the env runs its own ``step`` unchanged; the parts it calls are wrapped (af
 reset, on the episode's objects) with a timer, so the table always matches what ``step``
 really does. Parts:
 
-- ``physics``: ``world.step_control(k)`` (wheel-speed loops + k substeps of contact + pymunk);
+- ``physics``: ``world.step_control(k)`` (wheel-speed loops + k substeps of contact + pymunk;
+  the people's walk, ``world.people.step``, listed separately where the world has people);
 - ``odometry``: ``vehicle.read_increments()``;
-- ``sensors``: ``sensors.read`` (its ``scanner`` share listed separately);
+- ``sensors``: ``sensors.read`` (its ``scanner.read`` share listed separately);
 - ``localiser``: ``loc.step(increments, readings)``, the localiser's whole step; its
   ``predict`` / ``update`` / ``estimate`` listed separately where it calls them (MCL's fused
-  step calls none of them, except ``estimate`` on a multimodal or tempered belief);
+  step calls none of them, except ``estimate`` on a multimodal or tempered belief), and MCL's
+  compiled step without a measurement term (``no-scan``: the steps between two scans of a
+  scanner with a ``scan_rate``, v1);
 - ``tracking``: the two path trackers (true and estimated pose projected onto the path);
 - ``termination``: the episode-end rules and the stall clock (``Termination.check``);
 - ``observation`` (``env.observer.observe``) and ``reward``;
@@ -50,6 +54,7 @@ PARTS = (
     "sensors",
     "  of which scanner",
     "localiser",
+    "  of which no-scan",
     "  of which predict",
     "  of which update",
     "  of which estimate",
@@ -98,6 +103,8 @@ def _instrument(env: Any, timers: Timers) -> None:
         sc.read = w("  of which scanner", sc.read)
     loc = ep.localiser
     loc.step = w("localiser", loc.step)
+    if hasattr(loc, "_motion_step"):  # MCL's compiled step without a measurement term
+        loc._motion_step = w("  of which no-scan", loc._motion_step)
     loc.predict = w("  of which predict", loc.predict)
     loc.update = w("  of which update", loc.update)
     loc.estimate = w("  of which estimate", loc.estimate)
