@@ -3,6 +3,7 @@
 Run::
 
     .venv/bin/python -m benchmarks.bench_step_parts                    # default env
+    .venv/bin/python -m benchmarks.bench_step_parts --env-id mobrob_gym/PathFollow-v1
     .venv/bin/python -m benchmarks.bench_step_parts --vehicle ackermann --localiser ekf
     .venv/bin/python -m benchmarks.bench_step_parts --steps 2000 --repeats 5
 
@@ -10,12 +11,15 @@ How: the env runs its own ``step`` unchanged; the parts it calls are wrapped (af
 reset, on the episode's objects) with a timer, so the table always matches what ``step``
 really does. Parts:
 
-- ``physics``: ``world.step_control(k)`` (wheel-speed loops + k substeps of contact + pymunk);
+- ``physics``: ``world.step_control(k)`` (wheel-speed loops + k substeps of contact + pymunk;
+  the people's walk, ``world.people.step``, listed separately where the world has people);
 - ``odometry``: ``vehicle.read_increments()``;
-- ``sensors``: ``sensors.read`` (its ``scanner`` share listed separately);
+- ``sensors``: ``sensors.read`` (its ``scanner.read`` share listed separately);
 - ``localiser``: ``loc.step(increments, readings)``, the localiser's whole step; its
   ``predict`` / ``update`` / ``estimate`` listed separately where it calls them (MCL's fused
-  step calls none of them, except ``estimate`` on a multimodal or tempered belief);
+  step calls none of them, except ``estimate`` on a multimodal or tempered belief), and MCL's
+  compiled step without a measurement term (``no-scan``: the steps between two scans of a
+  scanner with a ``scan_rate``, v1);
 - ``tracking``: the two path trackers (true and estimated pose projected onto the path);
 - ``termination``: the episode-end rules and the stall clock (``Termination.check``);
 - ``observation`` (``env.observer.observe``) and ``reward``;
@@ -45,10 +49,12 @@ from mobrob_gym.envs.tracking import PathTracker
 
 PARTS = (
     "physics",
+    "  of which people",
     "odometry",
     "sensors",
     "  of which scanner",
     "localiser",
+    "  of which no-scan",
     "  of which predict",
     "  of which update",
     "  of which estimate",
@@ -86,13 +92,19 @@ def _instrument(env: Any, timers: Timers) -> None:
     ep = env.episode_view  # the episode's live objects
     w = timers.wrap
     ep.world.step_control = w("physics", ep.world.step_control)
+    people = getattr(ep.world, "people", None)
+    if people is not None:
+        people.step = w("  of which people", people.step)
     veh = ep.vehicle
     veh.read_increments = w("odometry", veh.read_increments)
     ep.sensors.read = w("sensors", ep.sensors.read)
     if ep.sensors.scanner is not None:
-        ep.sensors.scanner.scan = w("  of which scanner", ep.sensors.scanner.scan)
+        sc = ep.sensors.scanner
+        sc.read = w("  of which scanner", sc.read)
     loc = ep.localiser
     loc.step = w("localiser", loc.step)
+    if hasattr(loc, "_motion_step"):  # MCL's compiled step without a measurement term
+        loc._motion_step = w("  of which no-scan", loc._motion_step)
     loc.predict = w("  of which predict", loc.predict)
     loc.update = w("  of which update", loc.update)
     loc.estimate = w("  of which estimate", loc.estimate)
@@ -166,6 +178,7 @@ def table(results: dict[str, list[float]]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--env-id", default=DEFAULT_ID, help="e.g. mobrob_gym/PathFollow-v1")
     ap.add_argument("--vehicle", default="differential")
     ap.add_argument("--localiser", default="mcl")
     ap.add_argument("--steps", type=int, default=2000, help="steps per repeat")
@@ -173,11 +186,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     args = ap.parse_args(argv)
     print(f"bench_step_parts: {machine()}")
     print(
-        f"{args.vehicle} / {args.localiser}: {args.steps} steps x {args.repeats} repeats, "
-        "median [min-max] of the mean per step\n"
+        f"{args.env_id}, {args.vehicle} / {args.localiser}: {args.steps} steps x "
+        f"{args.repeats} repeats, median [min-max] of the mean per step\n"
     )
     res = measure(
-        lambda: gym.make(DEFAULT_ID, vehicle=args.vehicle, localiser=args.localiser),
+        lambda: gym.make(args.env_id, vehicle=args.vehicle, localiser=args.localiser),
         args.steps,
         args.repeats,
     )

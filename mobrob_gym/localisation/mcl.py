@@ -52,7 +52,11 @@ measurement before any estimate sees them.
   else ``n_particles``); **tracking**: Gaussian about the given pose with std ``spread``.
 
 :meth:`MonteCarloLocaliser.step` runs the three phases as one compiled pass where the filter
-allows it (``mcl_fused.py``: the same draws, the same results to rounding).
+allows it (``mcl_fused.py``: the same draws, the same results to rounding). A step without a
+measurement term (between two scans of a scanner with a ``scan_rate``) is one compiled call
+(``mcl_fused.motion_summary``) with the very floats of the three methods, beam skipping or
+not; the estimate's rule (``belief.summarise``) and beam skipping's per-beam pass are compiled
+with the same floats too (``mcl_kernels.cluster_summary``, ``beam_skip_table``).
 
 All randomness comes from the Generator given at construction: same seed, same results.
 """
@@ -74,18 +78,22 @@ from mobrob_gym.localisation.base import (
     increments_error,
     kind_masks,
 )
-from mobrob_gym.localisation.belief import summarise
 from mobrob_gym.localisation.config import MclConfig
 from mobrob_gym.localisation.free_space import (
     FreeSpaceSampler,
     cached_sampler,
     supports_fast_sampling,
 )
-from mobrob_gym.localisation.gyro_odometry import GyroOdometry, encoder_motion
+from mobrob_gym.localisation.gyro_odometry import GyroOdometry, encoder_forward, encoder_motion
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField, cached_field
 from mobrob_gym.localisation.mcl_fused import FusedStep
-from mobrob_gym.localisation.mcl_kernels import combine_normalise, systematic_gather
+from mobrob_gym.localisation.mcl_kernels import (
+    cluster_summary,
+    combine_normalise,
+    pose_stats,
+    systematic_gather,
+)
 from mobrob_gym.localisation.mcl_weighting import joint_loglik, log_ema, temper
 from mobrob_gym.localisation.measurement import measurement_terms
 from mobrob_gym.localisation.resampling import distinct_indexes, get_resampler
@@ -196,6 +204,9 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         self._loglik = np.empty(0)  # step()'s log-likelihood (kept for tempering)
         own = all(getattr(type(self), m) is getattr(MonteCarloLocaliser, m)
                   for m in ("predict", "update", "estimate", "resample_if_due"))  # fmt: skip
+        # step() without a measurement term as one compiled pass (mcl_fused.FusedStep)
+        self._motion_only = self._motion is not None and self._fast_resample and not cfg.kld and own
+        self._motion_noise = np.empty((0, self._k))  # its motion noise draws
         self._fused = (  # step() in one compiled pass (mcl_fused.FusedStep)
             self._motion is not None and self._fast_resample and not cfg.kld
             and self._scan is not None and own and not cfg.scan.beam_skip
@@ -347,6 +358,10 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         dtheta = float(dtheta)
         if not math.isfinite(dtheta):
             raise ValueError(f"dtheta must be finite [rad], got {dtheta}")
+        u = increments
+        if (self._motion is not None and type(u) is np.ndarray and u.dtype == np.float64
+                and u.shape == (self._k,) and u.flags.c_contiguous):  # fmt: skip
+            return np.array([encoder_forward(u, *self._motion), dtheta])  # the same float
         return np.array([encoder_motion(self.model, increments)[0], dtheta])
 
     # -- resampling -------------------------------------------------------------------------
@@ -453,20 +468,52 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         if self._p is None:
             return Estimate(np.zeros(3), np.zeros((3, 3)), 0.0, False)
         if self._estimate is None:
-            cfg = self.config
-            bounds = self._bounds()
-            pose, cov, _ = summarise(
-                self._p, self._w, bounds, cfg.cluster_radius, cfg.cluster_heading
-            )
-            valid = (
-                not self._degenerate
-                and all(map(math.isfinite, pose.tolist()))
-                and all(map(math.isfinite, cov.ravel().tolist()))
-            )
-            n = self._p.shape[0]
-            self._estimate = Estimate(pose, cov, self._ess / n, bool(valid))
+            pose, cov = self._summary()
+            self._estimate = self._estimate_of(pose, cov)
         e = self._estimate
         return Estimate(e.pose.copy(), e.cov.copy(), e.ess_fraction, e.valid)
+
+    def _estimate_of(self, pose: np.ndarray, cov: np.ndarray) -> Estimate:
+        """The :class:`Estimate` of the summary ``pose``, ``cov`` (invalid when degenerate or
+        not finite)."""
+        valid = (
+            not self._degenerate
+            and all(map(math.isfinite, pose.tolist()))
+            and all(map(math.isfinite, cov.ravel().tolist()))
+        )
+        return Estimate(pose, cov, self._ess / self._p.shape[0], bool(valid))
+
+    def _summary(self) -> tuple[np.ndarray, np.ndarray]:
+        """``belief.summarise(particles, weights, bounds, cluster_radius, cluster_heading)``'s
+        pose and covariance, the same floats, in at most two compiled calls
+        (:func:`~mobrob_gym.localisation.mcl_kernels.pose_stats`, then for a multimodal belief
+        :func:`~mobrob_gym.localisation.mcl_kernels.cluster_summary`); the unimodal test in
+        Python, as ``summarise`` writes it."""
+        p, w = self._p, self._w
+        if p.dtype != np.float64 or not p.flags.c_contiguous:
+            p = np.ascontiguousarray(p, dtype=np.float64)
+        mean, cov = np.empty(3), np.empty((3, 3))
+        pose_stats(p, w, mean, cov)
+        return self._summary_after_stats(p, w, mean, cov)
+
+    def _summary_after_stats(
+        self, p: np.ndarray, w: np.ndarray, mean: np.ndarray, cov: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_summary` from ``pose_stats``'s ``mean`` and ``cov`` of ``p``, ``w`` on."""
+        cfg = self.config
+        if not (all(map(math.isfinite, mean.tolist()))
+                and all(map(math.isfinite, cov.ravel().tolist()))):  # fmt: skip
+            return mean, cov
+        a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
+        major_var = 0.5 * (a + c) + math.sqrt(0.25 * (a - c) ** 2 + b * b)
+        if major_var <= cfg.cluster_radius**2 and cov[2, 2] <= cfg.cluster_heading**2:
+            return mean, cov
+        xmin, ymin, xmax, ymax = self._bounds()
+        cell = cfg.cluster_radius  # heaviest_cluster's grid
+        nx = max(1, math.ceil((xmax - xmin) / cell))
+        ny = max(1, math.ceil((ymax - ymin) / cell))
+        cluster_summary(p, w, xmin, ymin, nx, ny, cell, mean, cov)
+        return mean, cov
 
     def _bounds(self) -> tuple[float, float, float, float]:
         if self._map_bounds is not None:

@@ -28,7 +28,9 @@ from mobrob_gym.jit import inline_kernel, kernel
 
 __all__ = [
     "ScanTables",
+    "beam_skip_table",
     "beam_sum",
+    "cluster_summary",
     "combine_normalise",
     "pose_stats",
     "scan_loglik",
@@ -314,3 +316,145 @@ def first_free(
             if found >= need:
                 return i + 1
     return m
+
+
+@kernel
+def cluster_summary(p, w, xmin, ymin, nx, ny, cell, pose, cov):  # pragma: no cover - compiled
+    """:func:`~mobrob_gym.localisation.belief.summarise`'s multimodal branch in one pass, the
+    same floats: the heaviest cluster's mask (:func:`~mobrob_gym.localisation.belief.
+    heaviest_cluster` on the grid of ``nx`` x ``ny`` cells of side ``cell`` [m] from ``(xmin,
+    ymin)``, which the caller works out as that function does), then, when the mask holds a
+    positive weight, the weighted mean pose of its particles into ``pose`` (3,) and the second
+    moment of all particles about it into ``cov`` (3, 3); returns whether it did (else
+    ``pose`` and ``cov`` are untouched). Weights are non-negative, so "a positive weight" is
+    "``w[mask].sum() > 0``"."""
+    n = p.shape[0]
+    two_pi = 2 * math.pi
+    ix = np.empty(n, dtype=np.int64)
+    iy = np.empty(n, dtype=np.int64)
+    hist = np.zeros((ny + 2, nx + 2))
+    for i in range(n):
+        a = int((p[i, 0] - xmin) / cell)
+        b = int((p[i, 1] - ymin) / cell)
+        a = min(max(a, 0), nx - 1)
+        b = min(max(b, 0), ny - 1)
+        ix[i] = a
+        iy[i] = b
+        hist[b + 1, a + 1] += w[i]
+    best = -math.inf
+    bx = 0
+    by = 0
+    for r in range(ny):  # the separable 3 x 3 box sum, argmax's first maximum
+        for c in range(nx):
+            v0 = (hist[r, c] + hist[r + 1, c]) + hist[r + 2, c]
+            v1 = (hist[r, c + 1] + hist[r + 1, c + 1]) + hist[r + 2, c + 1]
+            v2 = (hist[r, c + 2] + hist[r + 1, c + 2]) + hist[r + 2, c + 2]
+            v = (v0 + v1) + v2
+            if v > best:
+                best = v
+                bx = c
+                by = r
+    nb = 12  # belief._HEADING_BINS
+    scale = nb / two_pi
+    hh = np.zeros(nb)
+    members = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        m = abs(ix[i] - bx) <= 1 and abs(iy[i] - by) <= 1
+        members[i] = m
+        if m:
+            k = int(((p[i, 2] + math.pi) % two_pi) * scale)
+            hh[min(k, nb - 1)] += w[i]
+    top = -math.inf
+    pick = 0
+    for k in range(nb):
+        v = (hh[(k - 1) % nb] + hh[k]) + hh[(k + 1) % nb]
+        if v > top:
+            top = v
+            pick = k
+    width = two_pi / nb
+    centre = -math.pi + (pick + 0.5) * width
+    half = 1.5 * width
+    mask = np.empty(n, dtype=np.bool_)
+    any_in = False
+    for i in range(n):
+        inside = members[i] and abs((p[i, 2] - centre + math.pi) % two_pi - math.pi) <= half
+        mask[i] = inside
+        any_in = any_in or inside
+    if not any_in:
+        mask = members
+    total = 0.0
+    sx = 0.0
+    sy = 0.0
+    ss = 0.0
+    sc = 0.0
+    positive = False
+    for i in range(n):
+        if mask[i]:
+            wi = w[i]
+            positive = positive or wi > 0.0
+            total += wi
+            sx += wi * p[i, 0]
+            sy += wi * p[i, 1]
+            ss += wi * math.sin(p[i, 2])
+            sc += wi * math.cos(p[i, 2])
+    if not positive:
+        return False
+    pose[0] = sx / total
+    pose[1] = sy / total
+    pose[2] = math.atan2(ss, sc)
+    second_moment(p, w, pose, cov)
+    return True
+
+
+@kernel
+def beam_skip_table(p, c, s, r, scan, distance, skip, table, used):  # pragma: no cover
+    """Beam skipping's per-beam pass (:meth:`~mobrob_gym.localisation.scan_model.
+    ScanLikelihood.per_beam` and :func:`~mobrob_gym.localisation.scan_model.beam_skip_mask`,
+    the same floats): for the particles ``p`` (N, 3) with heading cosines ``c`` and sines
+    ``s`` (N,) (numpy's, as ``per_beam`` takes them) and the beams of ``r`` (B,) with a
+    return (``0 <= r < max_range``; ``nb`` of them), ``table[i, q]`` (N, >= nb) gets the
+    likelihood-field table and the wall ``distance`` (flat, as the table) decides the beams
+    ``used[q]`` (>= nb,); ``skip`` is ``(skip_distance [m], threshold [-], error_threshold
+    [-])``. Returns ``(nb, n_used)``."""
+    t = ScanTables(*scan)
+    skip_distance, threshold, error_threshold = skip
+    nb = 0
+    bx = np.empty(r.shape[0])
+    by = np.empty(r.shape[0])
+    for j in range(r.shape[0]):
+        rj = r[j]
+        if rj >= 0.0 and rj < t.max_range:
+            bx[nb] = rj * t.cos_b[j]
+            by[nb] = rj * t.sin_b[j]
+            nb += 1
+    n = p.shape[0]
+    xmax = t.nx - 1.0
+    ymax = t.ny - 1.0
+    near = np.zeros(nb, dtype=np.int64)
+    for i in range(n):
+        ci = c[i]
+        si = s[i]
+        gx0 = (p[i, 0] - t.x0) * t.inv_res
+        gy0 = (p[i, 1] - t.y0) * t.inv_res
+        for q in range(nb):
+            gx = gx0 + (ci * bx[q] - si * by[q]) * t.inv_res
+            gy = gy0 + (si * bx[q] + ci * by[q]) * t.inv_res
+            gx = gx if gx > 0.0 else 0.0  # NaN too (nan_to_num, then clip)
+            gx = gx if gx < xmax else xmax
+            gy = gy if gy > 0.0 else 0.0
+            gy = gy if gy < ymax else ymax
+            cell = int(gy) * t.nx + int(gx)
+            table[i, q] = np.float64(t.table[cell])
+            if distance[cell] < skip_distance:
+                near[q] += 1
+    n_used = 0
+    for q in range(nb):
+        u = near[q] / n > threshold
+        used[q] = u
+        if u:
+            n_used += 1
+    if nb - n_used >= error_threshold * nb:
+        for q in range(nb):
+            used[q] = True
+        n_used = nb
+    return nb, n_used
