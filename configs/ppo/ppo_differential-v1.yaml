@@ -13,7 +13,7 @@
 
 mobrob_gym/PathFollow-v1:
   n_envs: 8
-  n_timesteps: 400_000           # [steps]: ~17 min at ~400 steps per CPU-second
+  n_timesteps: 400_000           # [steps]: ~7 min at ~1,000 steps/s (first success at ~350k)
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
