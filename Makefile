@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test demo lint bench clean
+.PHONY: setup warm test demo lint bench clean
 
 setup: $(STAMP)
 
@@ -17,7 +17,12 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[train,render,dev]'
 	touch $(STAMP)
 
-test: $(STAMP)
+# Compile the numba kernels once per machine, with a line per kernel (some 15-25 s on a fresh
+# clone or after a kernel module changed); a few seconds and one line when already cached.
+warm: $(STAMP)
+	SDL_VIDEODRIVER=dummy $(BIN)/python -m mobrob_gym.warm
+
+test: warm
 	SDL_VIDEODRIVER=dummy $(BIN)/python -m pytest -q -n 2 --dist loadgroup
 
 lint: $(STAMP)
@@ -26,7 +31,7 @@ lint: $(STAMP)
 
 # The main job: a short PPO run to show training works, then every baseline and the shipped
 # PPO model on the default benchmark under MCL: leaderboard printed, report in reports/demo/.
-demo: $(STAMP)
+demo: warm
 	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob train --config configs/ppo/ppo_tiny.yaml \
 		--name demo_tiny --overwrite --no-progress-bar
 	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob compare --name demo

@@ -9,7 +9,10 @@ Run::
    empty numba cache (a fresh ``NUMBA_CACHE_DIR``: every kernel compiles, as on a fresh
    clone's first run), (b) with that cache filled (every later process), and (c) the same
    steps with ``NUMBA_DISABLE_JIT=1`` (no compilation; the kernels run as slow Python, so only
-   the start-up is comparable), plus the bare ``import numba``.
+   the start-up is comparable), plus the bare ``import numba``; the cold row also counts the
+   kernel compilations that the first-run message reported (its ``[k/n] compiled`` lines on
+   stderr). Then the warm-up entry point (``python -m mobrob_gym.warm``, what ``make test`` and
+   ``make demo`` run first) on a fresh cache, and the start-up right after it.
 2. **Per call**, in this process: each compiled kernel against the numpy code it replaced
    (kept as the tests' references), on the default env's sizes (300 particles, 16 beams).
 3. **Break-even**: the steps after which the cold compile has paid for itself, from the
@@ -43,10 +46,19 @@ print(t1 - t0, t2 - t1)
 """
 
 
+_COMPILED: list[int] = []  # kernel compilations reported by each _start, in order
+
+
 def _start(env: dict[str, str]) -> tuple[float, float]:
+    env = {k: v for k, v in env.items() if k != "MOBROB_GYM_QUIET_JIT"}
     out = subprocess.run(
-        [sys.executable, "-c", _START], env=env, capture_output=True, text=True, check=True
+        [sys.executable, "-W", "ignore", "-c", _START],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
     )
+    _COMPILED.append(out.stderr.count("] compiled "))
     a, b = (float(v) for v in out.stdout.split())
     return a, b
 
@@ -61,11 +73,12 @@ def startup(starts: int) -> None:
     print("|---|---|---|---|")
     base = dict(os.environ)
     for label, extra, fresh in (
-        ("cold numba cache (compiles)", {}, True),
+        ("cold numba cache (compiles {n} kernels)", {}, True),
         ("warm numba cache", {}, False),
         ("NUMBA_DISABLE_JIT=1", {"NUMBA_DISABLE_JIT": "1"}, False),
     ):
         imp, run = [], []
+        del _COMPILED[:]
         with tempfile.TemporaryDirectory() as cache:
             env = {**base, "NUMBA_CACHE_DIR": cache, **extra}
             if not fresh:
@@ -79,6 +92,7 @@ def startup(starts: int) -> None:
                 imp.append(a)
                 run.append(b)
         tot = [a + b for a, b in zip(imp, run, strict=True)]
+        label = label.format(n=max(_COMPILED[-starts:], default=0))
         print(f"| {label} | {_fmt(imp)} | {_fmt(run)} | {_fmt(tot)} |")
     t = []
     for _ in range(starts):
@@ -89,6 +103,22 @@ def startup(starts: int) -> None:
         )  # fmt: skip
         t.append(float(out.stdout))
     print(f"| bare `import numba` | {_fmt(t)} | | |")
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**base, "NUMBA_CACHE_DIR": cache}
+        env.pop("MOBROB_GYM_QUIET_JIT", None)
+        t0 = time.perf_counter()
+        out = subprocess.run(
+            [sys.executable, "-m", "mobrob_gym.warm", "--steps", "1"],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        warm_s = time.perf_counter() - t0
+        n = out.stderr.count("] compiled ")
+        a, b = _start(env)
+    print(f"| `python -m mobrob_gym.warm`, fresh cache ({n} compilations) | | | {warm_s:.2f} s |")
+    print(f"| start-up right after it | {a:.2f} s | {b:.2f} s | {a + b:.2f} s |")
 
 
 def _us(fn: Callable[[], object], repeats: int, number: int = 2000) -> list[float]:

@@ -27,6 +27,14 @@ Settings, and why:
 - ``nogil=True``: threads may run kernels side by side.
 
 Set ``NUMBA_DISABLE_JIT=1`` to run the kernels as plain Python (slow; for debugging).
+
+**First run.** A process that finds a kernel missing from the cache compiles it (on a fresh
+clone, or after an edit of a kernel module: every kernel, some 15-25 s in all, during the
+first ``reset``). It says so on stderr: one line when the first kernel starts compiling (what,
+why, where the cache is, how to warm it), then one line per kernel compiled, with a count
+(``[3/53]``, of the package's kernels) and the seconds so far. A warm cache prints nothing.
+``MOBROB_GYM_QUIET_JIT=1`` silences it. ``python -m mobrob_gym.warm`` (``make test`` and
+``make demo`` run it) compiles every kernel the registered envs use, ahead of time.
 """
 
 from __future__ import annotations
@@ -34,19 +42,31 @@ from __future__ import annotations
 import functools
 import hashlib
 import inspect
+import os
+import sys
+import time
 import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numba
+from numba.core import event as numba_event
 
 try:
     from numba.core import caching
 except ImportError:  # pragma: no cover - a numba without this module: install_locators warns
     caching = None
 
-__all__ = ["DISK_CACHE", "inline_kernel", "install_locators", "kernel", "package_stamp"]
+__all__ = [
+    "DISK_CACHE",
+    "CompileReporter",
+    "inline_kernel",
+    "install_locators",
+    "kernel",
+    "kernels",
+    "package_stamp",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -136,10 +156,19 @@ _InTreeLocator, _UserDirLocator = _LOCATORS if _LOCATORS is not None else (None,
 
 F = TypeVar("F", bound=Callable[..., Any])
 
+_KERNELS: list[Any] = []  # every dispatcher made by kernel() / inline_kernel(), in order
+
+
+def kernels() -> tuple[Any, ...]:
+    """The numba dispatchers of this package's kernels defined so far (imported modules)."""
+    return tuple(_KERNELS)
+
 
 def kernel(fn: F) -> F:
     """Compile ``fn`` with this package's numba settings (see the module docstring)."""
-    return numba.njit(cache=DISK_CACHE, fastmath=False, error_model="numpy", nogil=True)(fn)
+    d = numba.njit(cache=DISK_CACHE, fastmath=False, error_model="numpy", nogil=True)(fn)
+    _KERNELS.append(d)
+    return d
 
 
 def inline_kernel(fn: F) -> F:
@@ -147,4 +176,75 @@ def inline_kernel(fn: F) -> F:
     at the level of numba's IR): for small per-element helpers in hot loops, where a call
     costs as much as the work; still callable from Python."""
     settings = {"cache": DISK_CACHE, "fastmath": False, "error_model": "numpy", "nogil": True}
-    return numba.njit(inline="always", **settings)(fn)
+    d = numba.njit(inline="always", **settings)(fn)
+    _KERNELS.append(d)
+    return d
+
+
+def _cache_dir() -> str:
+    if not DISK_CACHE:
+        return "no disk cache: every process compiles"
+    return os.environ.get("NUMBA_CACHE_DIR") or f"{_PACKAGE}/**/__pycache__"
+
+
+class CompileReporter(numba_event.Listener):
+    """Reports the compilation of this package's kernels (numba's ``numba:compile`` event, sent
+    only on a cache miss) on ``stream`` (default: ``sys.stderr`` at the time of writing): a
+    header at the first, then a line per kernel. Installed at import (see the module docstring);
+    ``compiled`` counts the kernels compiled in this process."""
+
+    def __init__(self, stream: Any = None) -> None:
+        self.stream = stream
+        self.compiled = 0  # compilations (a kernel compiles once per argument-type signature)
+        self._kernels: set[int] = set()  # the distinct kernels among them
+        self._t0: float | None = None
+        self._starts: dict[int, float] = {}
+
+    def _write(self, text: str) -> None:
+        out = self.stream if self.stream is not None else sys.stderr
+        if out is None:  # e.g. pythonw: nowhere to write
+            return
+        try:
+            out.write(text + "\n")
+            out.flush()
+        except (OSError, ValueError):  # a closed or broken stream must not break a compile
+            pass
+
+    @staticmethod
+    def _ours(event: Any) -> Any:
+        d = (event.data or {}).get("dispatcher")
+        mod = getattr(getattr(d, "py_func", None), "__module__", "") or ""
+        return d if mod.split(".")[0] == "mobrob_gym" else None
+
+    def on_start(self, event: Any) -> None:
+        d = self._ours(event)
+        if d is None:
+            return
+        now = time.perf_counter()
+        if self._t0 is None:
+            self._t0 = now
+            self._write(
+                "mobrob_gym: compiling numba kernels, once per machine (~15-30 s in all, "
+                f"{len(_KERNELS)} kernels; cache: {_cache_dir()}); later processes load them "
+                "in milliseconds. `python -m mobrob_gym.warm` compiles them ahead."
+            )
+        self._starts[id(d)] = now
+
+    def on_end(self, event: Any) -> None:
+        d = self._ours(event)
+        if d is None or self._t0 is None:
+            return
+        now = time.perf_counter()
+        took = now - self._starts.pop(id(d), now)
+        self.compiled += 1
+        self._kernels.add(id(d))
+        name = f"{d.py_func.__module__.removeprefix('mobrob_gym.')}.{d.py_func.__name__}"
+        self._write(
+            f"mobrob_gym: [{len(self._kernels)}/{len(_KERNELS)}] compiled {name} "
+            f"({took:.1f} s; {now - self._t0:.0f} s so far)"
+        )
+
+
+REPORTER = CompileReporter()
+if os.environ.get("MOBROB_GYM_QUIET_JIT", "") in ("", "0"):
+    numba_event.register("numba:compile", REPORTER)

@@ -140,3 +140,107 @@ def test_the_package_imports_and_compiles_without_the_hook() -> None:
     )
     assert out.returncode == 0, out.stderr
     assert "fell back" in out.stdout
+
+
+# ---------------------------------------------------------------- the first-run message
+
+
+class _Event:
+    """A stand-in for numba's ``numba:compile`` event (what the reporter reads of it)."""
+
+    def __init__(self, dispatcher) -> None:
+        self.data = {"dispatcher": dispatcher}
+
+
+def test_the_reporter_writes_a_header_once_then_a_line_per_package_kernel() -> None:
+    import io
+
+    import numba
+
+    from mobrob_gym.jit import CompileReporter, kernels
+    from mobrob_gym.localisation.mcl_kernels import combine_normalise, systematic_pick
+
+    assert systematic_pick in kernels() and combine_normalise in kernels()
+
+    @numba.njit
+    def foreign(x):  # not the package's: not reported
+        return x
+
+    out = io.StringIO()
+    rep = CompileReporter(out)
+    for d in (foreign, systematic_pick, combine_normalise, systematic_pick):
+        rep.on_start(_Event(d))
+        rep.on_end(_Event(d))
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 4, lines
+    assert "compiling numba kernels, once per machine" in lines[0]
+    assert "python -m mobrob_gym.warm" in lines[0]
+    n = len(kernels())
+    assert lines[1].startswith(f"mobrob_gym: [1/{n}] compiled localisation.mcl_kernels.")
+    assert "systematic_pick" in lines[1] and "combine_normalise" in lines[2]
+    assert lines[3].startswith(f"mobrob_gym: [2/{n}]")  # a second signature: same kernel
+    assert rep.compiled == 3
+
+
+def test_the_reporter_survives_a_closed_or_missing_stream() -> None:
+    import io
+
+    from mobrob_gym.jit import CompileReporter
+    from mobrob_gym.localisation.mcl_kernels import systematic_pick
+
+    closed = io.StringIO()
+    closed.close()
+
+    class NoStream(CompileReporter):
+        def _write(self, text: str) -> None:  # sys.stderr is None (pythonw)
+            import sys
+
+            saved, sys.stderr = sys.stderr, None
+            try:
+                super()._write(text)
+            finally:
+                sys.stderr = saved
+
+    for rep in (CompileReporter(closed), NoStream()):
+        rep.on_start(_Event(systematic_pick))
+        rep.on_end(_Event(systematic_pick))
+        assert rep.compiled == 1
+
+
+_COMPILE_ONE = """
+import numpy as np
+from mobrob_gym.localisation.mcl_kernels import systematic_pick
+idx = np.empty(4, dtype=np.int64)
+systematic_pick(np.full(4, 0.25), 0.5, idx)
+print(idx.tolist())
+"""
+
+
+def _run(code: str, cache_dir, **extra: str):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir), "NUMBA_DISABLE_JIT": "0", **extra}
+    env.pop("MOBROB_GYM_QUIET_JIT", None)
+    env.update(extra)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env
+    )
+    assert out.returncode == 0, out.stderr
+    return out
+
+
+def test_a_cold_cache_says_it_compiles_and_a_warm_one_says_nothing(tmp_path) -> None:
+    """A kernel that is not in the cache: the message on stderr (not a tty here); the same
+    kernel in a second process with that cache: silent; and silenced on request."""
+    cold = _run(_COMPILE_ONE, tmp_path)
+    assert cold.stdout.strip() == "[0, 1, 2, 3]"
+    assert "mobrob_gym: compiling numba kernels, once per machine" in cold.stderr
+    assert "compiled localisation.mcl_kernels.systematic_pick" in cold.stderr
+    assert str(tmp_path) in cold.stderr  # says where the cache is
+    warm = _run(_COMPILE_ONE, tmp_path)
+    assert warm.stdout.strip() == "[0, 1, 2, 3]"
+    assert "mobrob_gym" not in warm.stderr, warm.stderr
+    quiet = _run(_COMPILE_ONE, tmp_path / "other", MOBROB_GYM_QUIET_JIT="1")
+    assert "mobrob_gym" not in quiet.stderr, quiet.stderr

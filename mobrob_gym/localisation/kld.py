@@ -20,9 +20,9 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
+from statistics import NormalDist
 
 import numpy as np
-from scipy.stats import norm
 
 from mobrob_gym.angles import wrap_angle
 
@@ -33,9 +33,10 @@ _OFF = 1 << 20
 
 @functools.lru_cache(maxsize=64)
 def upper_quantile(delta: float) -> float:
-    """``z`` with ``P(Z > z) = delta`` for a standard normal ``Z`` (cached: scipy's ``ppf``
-    costs about 0.2 ms, and every MCL built at an env reset asks for the same ``delta``)."""
-    return float(norm.ppf(1.0 - delta))
+    """``z`` with ``P(Z > z) = delta`` for a standard normal ``Z`` (the standard library's
+    ``NormalDist``, not scipy.stats: importing that costs over a second; cached, as every MCL
+    built at an env reset asks for the same ``delta``)."""
+    return NormalDist().inv_cdf(1.0 - delta)
 
 
 def kld_bound(k: np.ndarray | int, epsilon: float, z: float) -> np.ndarray:

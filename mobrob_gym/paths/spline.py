@@ -23,13 +23,15 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_left, bisect_right
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from mobrob_gym.config import check_finite, check_positive
 from mobrob_gym.paths.waypoints import validate_waypoints
+
+if TYPE_CHECKING:
+    from scipy.interpolate import CubicSpline
 
 __all__ = ["SplineSegment"]
 
@@ -104,6 +106,8 @@ class SplineSegment:
 
     # ------------------------------------------------------------------ construction
     def _chord_spline(self) -> tuple[CubicSpline, np.ndarray]:
+        from scipy.interpolate import CubicSpline  # lazily: only spline tracks need scipy
+
         pts = self.waypoints
         if self.closed:
             pts = np.vstack([pts, pts[:1]])
@@ -121,6 +125,8 @@ class SplineSegment:
         return CubicSpline(t, pts, bc_type=bc, axis=0), t
 
     def _build(self) -> None:
+        from scipy.interpolate import CubicSpline
+
         cs, tk = self._chord_spline()
         d1 = cs.derivative(1)
         d2 = cs.derivative(2)
