@@ -114,13 +114,28 @@ def _on_touch(arbiter: pymunk.Arbiter, space: pymunk.Space, log: _ContactLog) ->
     log.touching = True
 
 
+_SELF_HANDLES = ("_h", "_data_handle", "_userData")  # pymunk 7: Shape, Body, CollisionHandler
+
+
 def _release_space(space: pymunk.Space) -> None:
-    """Break pymunk's collision-handler self-reference so the space can be freed."""
+    """Break pymunk's self-references so that the space, its bodies and shapes are freed by
+    reference counting as soon as the world is dropped, not by the cyclic collector later.
+
+    pymunk 7 gives every shape, body and collision handler a cffi handle to itself (its C user
+    data): a reference cycle each, so a dropped world is garbage that only a full collection
+    frees, which Python runs rarely in a process with many long-lived objects; the piles of
+    chipmunk memory freed late fragment the heap (issue 17, item 12: a vector env's workers grew
+    10-20 KB per episode). The space must not step afterwards (it is emptied of its handlers,
+    and the C side's user data would dangle; :meth:`World.close` swaps in an empty space)."""
     handlers = getattr(space, "_handlers", None)
     if isinstance(handlers, dict):
         for h in handlers.values():
             h.begin = h.pre_solve = None
+            h.__dict__.pop("_userData", None)
         handlers.clear()
+    for obj in (*space.shapes, *space.bodies, space.static_body):
+        for name in _SELF_HANDLES:
+            obj.__dict__.pop(name, None)
 
 
 def _as_walls(walls: object) -> np.ndarray:
@@ -198,8 +213,10 @@ class World:
 
     def close(self) -> None:
         """Release pymunk's collision handler so that the space can be freed (see the module
-        docstring). Call it when the world is no longer needed; idempotent."""
+        docstring). Call it when the world is no longer needed; idempotent. The closed world
+        keeps an empty space: stepping it moves nothing."""
         _release_space(self.space)
+        self.space = pymunk.Space()
 
     def _add_realism(self) -> None:
         """Clutter (static, like walls) and people (kinematic) into the space."""
