@@ -8,6 +8,9 @@ Each row runs in a fresh interpreter and times, inside it, what the row names (t
 interpreter's own start-up is left out):
 
 - **reference**: ``import gymnasium, numpy, pymunk, numba``, the floor: the package needs them;
+- the reference plus numba's CPU target, which numba loads when a process calls its first
+  kernel, cached or not (``numba.np.arraymath`` and friends, and ``scipy.linalg`` for its BLAS
+  check): the floor of any first ``step``, not the package's import;
 - ``import mobrob_gym``: registers the ids (what every CLI call and every vector-env worker
   pays before it does anything);
 - ``import mobrob_gym`` + ``gym.make`` + ``reset`` + one ``step``, on ``-v0`` and on ``-v1``
@@ -57,8 +60,15 @@ env.reset(seed=0)
 env.step(np.zeros(env.action_space.shape, dtype=np.float32))
 """
 
+_NUMBA_TARGET = """
+import gymnasium, numpy, pymunk, numba
+from numba.core.registry import cpu_target
+cpu_target.target_context.refresh()  # what numba loads at its first kernel, cached or not
+"""
+
 ROWS = {
     "reference: import gymnasium, numpy, pymunk, numba": "import gymnasium, numpy, pymunk, numba",
+    "reference + numba's CPU target (loaded at the first kernel)": _NUMBA_TARGET,
     "import mobrob_gym": "import mobrob_gym",
     "import + make + reset + step, v0": _STEP.format(v="v0"),
     "import + make + reset + step, v1": _STEP.format(v="v1"),

@@ -26,6 +26,10 @@ corridor map: 50 KB per episode, hundreds of MB over a long training run).
 :meth:`World.close` breaks that reference (the env calls it on the old world at every reset
 and on ``env.close()``); a closed world no longer reports collisions. (Clearing it from a
 ``weakref.finalize`` callback was measured not to help: it must happen while the world lives.)
+Every shape and body holds such a handle to itself as well, so a dropped world was garbage for
+the cyclic collector, freed only at Python's rare full collections: ``close`` drops those handles
+too, so the world is freed by reference counting when the env lets it go, and it keeps an empty
+space (stepping it moves nothing).
 """
 
 from __future__ import annotations
