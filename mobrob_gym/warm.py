@@ -41,9 +41,9 @@ def warm_cases() -> Iterator[tuple[str, dict[str, Any]]]:
     yield V1_ENV_IDS[0], {"start": {"localiser_mode": "global"}}
 
 
-def warm(steps: int = 3, out: Any = None) -> int:
-    """Make, reset and step every :func:`warm_cases` env: returns the kernels compiled
-    (0 on a warm cache). ``out``: where the summary goes (a stream, default stderr)."""
+def warm(steps: int = 3, out: Any = None, cases: Sequence[tuple[str, dict]] | None = None) -> int:
+    """Make, reset and step every env of ``cases`` (default: :func:`warm_cases`): returns the
+    kernel compilations (0 on a warm cache). ``out``: where the summary goes (default stderr)."""
     import gymnasium as gym
     import numpy as np
 
@@ -51,7 +51,7 @@ def warm(steps: int = 3, out: Any = None) -> int:
 
     before = jit.REPORTER.compiled
     t0 = time.perf_counter()
-    cases = list(warm_cases())
+    cases = list(warm_cases() if cases is None else cases)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # gymnasium's "v0 is out of date" and the like
         for env_id, kwargs in cases:

@@ -244,3 +244,28 @@ def test_a_cold_cache_says_it_compiles_and_a_warm_one_says_nothing(tmp_path) -> 
     assert "mobrob_gym" not in warm.stderr, warm.stderr
     quiet = _run(_COMPILE_ONE, tmp_path / "other", MOBROB_GYM_QUIET_JIT="1")
     assert "mobrob_gym" not in quiet.stderr, quiet.stderr
+
+
+def test_the_warm_up_covers_every_id_and_localiser() -> None:
+    from mobrob_gym.envs import ALL_ENV_IDS, SCENARIOS
+    from mobrob_gym.localisation.config import LOCALISER_NAMES
+    from mobrob_gym.warm import warm_cases
+
+    cases = list(warm_cases())
+    for env_id in ALL_ENV_IDS:
+        assert {kw.get("localiser") for i, kw in cases if i == env_id} >= set(LOCALISER_NAMES)
+    assert {kw["scenario"] for _, kw in cases if "scenario" in kw} == set(SCENARIOS)
+
+
+def test_the_warm_up_runs_and_a_second_one_compiles_nothing() -> None:
+    import io
+
+    from mobrob_gym.warm import warm
+
+    case = [("mobrob_gym/PathFollow-v0", {"localiser": "oracle"})]
+    out = io.StringIO()
+    first = warm(steps=1, out=out, cases=case)
+    assert first >= 0 and "1 envs made, reset and stepped" in out.getvalue()
+    again = io.StringIO()
+    assert warm(steps=1, out=again, cases=case) == 0  # everything it needs is compiled now
+    assert "cache was warm" in again.getvalue()
