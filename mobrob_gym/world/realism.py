@@ -106,7 +106,12 @@ REALISTIC = WorldRealismConfig(
 )
 HARSH = WorldRealismConfig(
     people=PeopleConfig(
-        count=8, radius=0.2, speed_mean=1.34, speed_std=0.26, cross_rate=0.1, dwell_prob=0.3,
+        count=8,
+        radius=0.2,
+        speed_mean=1.34,
+        speed_std=0.26,
+        cross_rate=0.1,
+        dwell_prob=0.3,
         keep_clear=0.6,
     ),
     clutter=ClutterConfig(count=8, path_clearance=0.6),
