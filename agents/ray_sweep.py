@@ -39,7 +39,7 @@ from agents.errors import UsageError
 from agents.evaluate import METRIC_KEYS
 from agents.fileio import atomic_write_json, atomic_write_text
 from agents.policies import BaselineAgent
-from agents.sweep import SweepConfig, param_space, score_of, set_dotted
+from agents.sweep import SweepConfig, param_space, score_of, set_dotted, start_points
 from mobrob_gym.config import to_dict
 
 __all__ = ["SweepResult", "TunedBaseline", "run_sweep"]
@@ -234,7 +234,10 @@ def _tuner(sweep: SweepConfig, vehicle: str | None, out: Path, name: str) -> Any
         from ray.tune.search.optuna import OptunaSearch
 
         optuna.logging.set_verbosity(optuna.logging.WARNING)
-        search_alg = OptunaSearch(sampler=optuna.samplers.TPESampler(seed=sweep.seed))
+        search_alg = OptunaSearch(
+            points_to_evaluate=start_points(sweep, vehicle) if vehicle else None,
+            sampler=optuna.samplers.TPESampler(seed=sweep.seed),
+        )
     scheduler = None
     if sweep.scheduler == "asha":
         from ray.tune.schedulers import ASHAScheduler

@@ -17,6 +17,9 @@ A sweep file, read as data (nothing is eval-ed)::
       n_epochs: {choice: [5, 10]}
       lookahead: {grid: [0.4, 0.6, 0.8]}    # grid values (algorithm: grid)
     search: {algorithm: optuna, num_samples: 16, seed: 0, max_concurrent: 2}
+    #   baseline, optuna: start_from: untuned makes the first trial the hand-set parameters
+    #   (the `<controller>:untuned` variant, clipped into the space), so the best is never
+    #   worse than them on the sweep's suite
     scheduler: {kind: asha, grace_period: 1, reduction_factor: 2, max_t: 100}
     resources: {cpu: 1}              # per trial
     score: {success_rate: 1.0, cross_track_rms: -0.1}   # maximised
@@ -62,7 +65,7 @@ SCHEDULERS = ("asha", "fifo")
 DOMAINS = ("uniform", "loguniform", "quniform", "randint", "choice", "grid")
 _KEYS = {"name", "kind", "base", "env_id", "controller", "vehicles", "suite", "overrides",
          "space", "search", "scheduler", "resources", "score"}  # fmt: skip
-_SEARCH_KEYS = {"algorithm", "num_samples", "seed", "max_concurrent"}
+_SEARCH_KEYS = {"algorithm", "num_samples", "seed", "max_concurrent", "start_from"}
 _SCHED_KEYS = {"kind", "grace_period", "reduction_factor", "max_t"}
 
 
@@ -123,6 +126,7 @@ class SweepConfig:
     num_samples: int = 8  # trials (grid: repeats of the grid) [-]
     seed: int = 0  # the search algorithm's seed [-]
     max_concurrent: int | None = None  # trials at once; None: as many as the CPUs allow
+    start_from: str | None = None  # baseline + optuna: "untuned": the first trial's values
     scheduler: str = "asha"
     grace_period: int = 1  # ASHA: reports before a trial may be stopped [-]
     reduction_factor: int = 2  # ASHA: keep 1 / this many at each rung [-]
@@ -148,6 +152,14 @@ class SweepConfig:
         if self.algorithm not in ALGORITHMS:
             raise UsageError(
                 f"search.algorithm must be one of {', '.join(ALGORITHMS)}, got {self.algorithm!r}"
+            )
+        if self.start_from is not None and (
+            self.kind != "baseline" or self.algorithm != "optuna" or self.start_from != "untuned"
+        ):
+            raise UsageError(
+                "search.start_from: only 'untuned', in a baseline sweep with algorithm optuna "
+                f"(got {self.start_from!r} in a {self.kind} sweep with {self.algorithm}); "
+                "remove it otherwise"
             )
         if self.scheduler not in SCHEDULERS:
             raise UsageError(
@@ -199,7 +211,7 @@ def load_sweep(path: str | Path) -> SweepConfig:
             kwargs[key] = data.pop(key)
     if "algorithm" in search:
         kwargs["algorithm"] = search["algorithm"]
-    for key in ("num_samples", "seed", "max_concurrent"):
+    for key in ("num_samples", "seed", "max_concurrent", "start_from"):
         if key in search:
             kwargs[key] = search[key]
     if "kind" in sched:
@@ -239,6 +251,36 @@ def param_space(config: SweepConfig) -> dict[str, Any]:
         else:
             out[key] = tune.grid_search(list(args))
     return out
+
+
+def start_points(config: SweepConfig, vehicle: str) -> list[dict[str, Any]]:
+    """The trials a search starts from (``search.start_from``): ``[]``, or for ``untuned``
+    one point, the ``<controller>:untuned`` parameters of ``vehicle`` for every searched key
+    (a number clipped into its range; a ``choice`` value must be among the choices)."""
+    if config.start_from is None:
+        return []
+    from baselines.registry import default_params
+
+    params = default_params(f"{config.controller}:{config.start_from}", vehicle)
+    point: dict[str, Any] = {}
+    for key, spec in config.space.items():
+        if not isinstance(spec, Mapping):
+            continue
+        value: Any = params
+        for part in key.split("."):
+            value = getattr(value, part)
+        ((domain, args),) = spec.items()
+        if domain in ("uniform", "loguniform", "quniform"):
+            value = min(max(float(value), float(args[0])), float(args[1]))
+        elif domain == "randint":
+            value = min(max(int(value), int(args[0])), int(args[1]) - 1)
+        elif value not in list(args):
+            raise UsageError(
+                f"search.start_from: the {config.start_from} {key} = {value!r} is not among "
+                f"space.{key}'s values {list(args)!r}; add it there"
+            )
+        point[key] = value
+    return [point]
 
 
 def set_dotted(data: dict[str, Any], key: str, value: Any) -> None:

@@ -20,7 +20,7 @@ space:
   speed_gain: {uniform: [0.0, 1.5]}          # [1/rad]
   cruise_speed: {uniform: [0.3, 1.0]}        # [m/s] (capped by the vehicle's max_speed)
   regulated_min_radius: {uniform: [0.5, 2.0]} # [m] speed scales down below this radius
-search: {algorithm: optuna, num_samples: 8, seed: 0, max_concurrent: 1}
+search: {algorithm: optuna, num_samples: 8, seed: 0, max_concurrent: 1, start_from: untuned}
 scheduler: {kind: asha, grace_period: 1, reduction_factor: 2, max_t: 2}
 resources: {cpu: 1}
 score: {success_rate: 1.0, cross_track_rms: -0.1}

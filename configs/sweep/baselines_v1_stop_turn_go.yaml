@@ -19,7 +19,7 @@ space:
   turn_speed: {uniform: [0.8, 3.0]}          # [rad/s]
   correction_gain: {uniform: [0.5, 3.0]}     # [1/s]
   reaim_angle: {uniform: [0.15, 0.6]}        # [rad]
-search: {algorithm: optuna, num_samples: 8, seed: 0, max_concurrent: 1}
+search: {algorithm: optuna, num_samples: 8, seed: 0, max_concurrent: 1, start_from: untuned}
 scheduler: {kind: asha, grace_period: 1, reduction_factor: 2, max_t: 2}
 resources: {cpu: 1}
 score: {success_rate: 1.0, cross_track_rms: -0.1}

@@ -7,7 +7,7 @@ import pytest
 from agents.cli import main
 from agents.errors import UsageError
 from agents.suite import repo_root
-from agents.sweep import load_sweep, score_of, set_dotted
+from agents.sweep import load_sweep, score_of, set_dotted, start_points
 
 SWEEPS = sorted((repo_root() / "configs" / "sweep").glob("*.yaml"))
 
@@ -49,6 +49,11 @@ def _write(tmp_path, text):
         ("kind: baseline\ncontroller: pid\nspace: {kp: 1}\nsearch: {algo: grid}\n", "algorithm"),
         ("kind: baseline\ncontroller: pid\nspace: {kp: 1}\nscore: {succes_rate: 1}\n", "success"),
         ("kind: baseline\ncontroller: pid\nspace: {}\n", "space"),
+        (
+            "kind: baseline\ncontroller: pid\nspace: {kp: 1}\nsearch: {start_from: tuned}\n",
+            "start_from",
+        ),
+        ("kind: ppo\nbase: x.yaml\nspace: {a: 1}\nsearch: {start_from: untuned}\n", "start_from"),
     ],
 )
 def test_bad_sweep_files_name_the_key_and_the_fix(tmp_path, text, message):
@@ -108,3 +113,25 @@ def test_baseline_best_is_picked_among_trials_that_ran_every_cell(tmp_path):
     import yaml
 
     assert yaml.safe_load(text)["pid"]["kp"] == 2.0
+
+
+def test_a_baseline_search_starts_from_the_hand_set_parameters(tmp_path):
+    """search.start_from: untuned: the first point is the :untuned parameters (clipped into
+    the space), and the Tune searcher gets it as its first point to evaluate."""
+    from agents.ray_sweep import _tuner
+    from baselines.registry import default_params
+
+    text = (
+        "kind: baseline\ncontroller: pid\nvehicles: [ackermann]\n"
+        "space: {kp: {uniform: [3.0, 8.0]}, lookahead: {uniform: [0.1, 2.0]}, kd: 0.1}\n"
+        "search: {algorithm: optuna, num_samples: 2, start_from: untuned}\n"
+    )
+    sweep = load_sweep(_write(tmp_path, text))
+    hand = default_params("pid:untuned", "ackermann")
+    assert hand.kp < 3.0  # so the clipping is exercised
+    (point,) = start_points(sweep, "ackermann")
+    assert point == {"kp": 3.0, "lookahead": hand.lookahead}
+    assert start_points(load_sweep(_write(tmp_path, text.replace(", start_from: untuned", ""))),
+                        "ackermann") == []  # fmt: skip
+    tuner = _tuner(sweep, "ackermann", tmp_path, "tune_ackermann")
+    assert tuner._local_tuner._tune_config.search_alg._points_to_evaluate == [point]
