@@ -1,15 +1,15 @@
 # Defaults of the classical followers for the ackermann vehicle, tuned on the v1
 # world's validation tracks (configs/sweep/baselines_v1_<controller>.yaml, 8 trials per
-# controller; commit 131a619; docs/baselines_results.md). The hand-set ones:
+# controller; commit 0f2610c; docs/baselines_results.md). The hand-set ones:
 # configs/baselines/untuned/ (names pid:untuned, ...). Each section overrides the
 # controller's Params dataclass; units as documented there.
 pid:
-  cruise_speed: 0.6652938252250502
-  lookahead: 0.4419293110427198
-  kp: 2.947892847954422
-  kd: 0.04300598622271392
-  speed_gain: 1.4170033755743758
-  regulated_min_radius: 1.1219929099857855
+  cruise_speed: 0.6
+  lookahead: 0.6
+  kp: 2.0
+  kd: 0.05
+  speed_gain: 0.8
+  regulated_min_radius: 0.9
   safety:
     enabled: True
     stop_distance: 0.2
@@ -19,12 +19,12 @@ pid:
     min_points: 1
     creep_speed: 0.05
 steering:
-  cruise_speed: 0.8542075266578653
-  radius: 0.18051914014077436
-  prediction_time: 0.6938284901364232
-  seek_ahead: 0.7745639323507205
-  seek_gain: 1.9878128664737196
-  regulated_min_radius: 1.2933423796293568
+  cruise_speed: 0.6
+  radius: 0.06
+  prediction_time: 0.6
+  seek_ahead: 0.3
+  seek_gain: 2.5
+  regulated_min_radius: 0.9
   safety:
     enabled: True
     stop_distance: 0.2
@@ -34,11 +34,11 @@ steering:
     min_points: 1
     creep_speed: 0.05
 pure_pursuit:
-  cruise_speed: 0.6814182280978278
-  min_lookahead: 0.4860757465489678
-  max_lookahead: 1.3630397136788082
-  lookahead_time: 1.3232202558909871
-  regulated_min_radius: 1.135482199008357
+  cruise_speed: 0.6
+  min_lookahead: 0.4
+  max_lookahead: 1.0
+  lookahead_time: 1.2
+  regulated_min_radius: 0.9
   safety:
     enabled: True
     stop_distance: 0.2
@@ -48,11 +48,11 @@ pure_pursuit:
     min_points: 1
     creep_speed: 0.05
 stanley:
-  cruise_speed: 0.8447097256648952
-  k: 0.3833364182173446
-  k_heading: 0.5303275961604885
-  speed_gain: 1.248929768321907
-  regulated_min_radius: 1.8050182223702287
+  cruise_speed: 0.9479176468048627
+  k: 2.782848108003296
+  k_heading: 1.2933423796293568
+  speed_gain: 0.8520668416408985
+  regulated_min_radius: 0.6065540872968305
   safety:
     enabled: True
     stop_distance: 0.2

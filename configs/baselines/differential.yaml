@@ -1,14 +1,14 @@
 # Defaults of the classical followers for the differential vehicle, tuned on the v1
 # world's validation tracks (configs/sweep/baselines_v1_<controller>.yaml, 8 trials per
-# controller; commit 131a619; docs/baselines_results.md). The hand-set ones:
+# controller; commit 0f2610c; docs/baselines_results.md). The hand-set ones:
 # configs/baselines/untuned/ (names pid:untuned, ...). Each section overrides the
 # controller's Params dataclass; units as documented there.
 stop_turn_go:
-  cruise_speed: 0.7521258791466592
-  turn_speed: 2.7619006017205754
-  decel: 0.6938284901364232
-  correction_gain: 2.9091569012525733
-  reaim_angle: 0.32254868347159993
+  cruise_speed: 0.8542075266578653
+  turn_speed: 2.049698034406651
+  decel: 0.776005427777614
+  correction_gain: 2.8139915957316526
+  reaim_angle: 0.18196622618904912
   safety:
     enabled: True
     stop_distance: 0.2
@@ -18,12 +18,12 @@ stop_turn_go:
     min_points: 1
     creep_speed: 0.05
 pid:
-  cruise_speed: 0.6652938252250502
-  lookahead: 0.4419293110427198
-  kp: 2.947892847954422
-  kd: 0.04300598622271392
-  speed_gain: 1.4170033755743758
-  regulated_min_radius: 1.1219929099857855
+  cruise_speed: 0.6
+  lookahead: 0.6
+  kp: 2.0
+  kd: 0.05
+  speed_gain: 0.8
+  regulated_min_radius: 0.9
   safety:
     enabled: True
     stop_distance: 0.2
@@ -33,12 +33,12 @@ pid:
     min_points: 1
     creep_speed: 0.05
 steering:
-  cruise_speed: 0.6652938252250502
-  radius: 0.1351857838389543
-  prediction_time: 0.4064469832820399
-  seek_ahead: 0.20034730118633248
-  seek_gain: 5.433695521974522
-  regulated_min_radius: 1.1219929099857855
+  cruise_speed: 0.6
+  radius: 0.06
+  prediction_time: 0.6
+  seek_ahead: 0.3
+  seek_gain: 2.5
+  regulated_min_radius: 0.9
   safety:
     enabled: True
     stop_distance: 0.2
@@ -48,11 +48,11 @@ steering:
     min_points: 1
     creep_speed: 0.05
 pure_pursuit:
-  cruise_speed: 0.6979037642080539
-  min_lookahead: 0.5096934757736866
-  max_lookahead: 1.2017653654382034
-  lookahead_time: 0.8968334181569404
-  regulated_min_radius: 0.5281847006545327
+  cruise_speed: 0.6
+  min_lookahead: 0.3
+  max_lookahead: 0.9
+  lookahead_time: 1.2
+  regulated_min_radius: 0.9
   safety:
     enabled: True
     stop_distance: 0.2
@@ -62,12 +62,12 @@ pure_pursuit:
     min_points: 1
     creep_speed: 0.05
 stanley:
-  cruise_speed: 0.8447097256648952
-  k: 0.3833364182173446
+  cruise_speed: 0.6652938252250502
+  k: 1.8155489158292304
   front_distance: 0.3
-  k_heading: 0.5303275961604885
-  speed_gain: 1.248929768321907
-  regulated_min_radius: 1.8050182223702287
+  k_heading: 0.7150299311135696
+  speed_gain: 1.4170033755743758
+  regulated_min_radius: 1.1219929099857855
   safety:
     enabled: True
     stop_distance: 0.2
