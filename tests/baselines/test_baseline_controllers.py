@@ -84,7 +84,9 @@ def test_steering_behaviour_corrects_only_outside_the_corridor() -> None:
 @pytest.mark.parametrize("kind", VEHICLE_KINDS)
 def test_pure_pursuit_target_stays_put_when_stopped(kind: str) -> None:
     desc = make_description(kind)
-    ctrl = make_controller("pure_pursuit", desc, min_lookahead=0.3, max_lookahead=0.9)
+    ctrl = make_controller(
+        "pure_pursuit", desc, min_lookahead=0.3, max_lookahead=0.9, lookahead_time=1.2
+    )
     # sparse waypoints: one segment 15 m long; the robot is stopped
     obs = synthetic_obs(desc.layout, LINE, (0.0, 0.1, 0.0), speed=0.0)
     fields = desc.layout.decode(obs[None])

@@ -11,6 +11,8 @@ from baselines import BASELINE_NAMES, CONTROLLER_NAMES, applies_to, default_para
 from baselines.registry import CONFIG_DIR, VARIANTS
 from mobrob_gym.config import load_yaml
 
+REPO = CONFIG_DIR.parents[1]
+
 VEHICLES = ("differential", "tricycle_front", "tricycle_rear", "ackermann")
 V1_IDS = mobrob_gym.V1_VEHICLE_ENV_IDS
 
@@ -47,7 +49,14 @@ def test_tuned_configs_are_valid_and_differ_from_untuned(vehicle: str) -> None:
         tuned, hand = default_params(name, vehicle), default_params(f"{name}:untuned", vehicle)
         assert type(tuned) is type(hand)
         changed += tuned != hand
-    assert changed == len(data)  # every section was tuned
+        # every searched value lies in the sweep's space (the sweeps start from the hand-set
+        # parameters, so a section may also keep them where no trial beat them)
+        space = load_yaml(REPO / "configs" / "sweep" / f"baselines_v1_{name}.yaml")["space"]
+        for key, spec in space.items():
+            ((domain, (lo, hi)),) = spec.items()
+            assert domain in ("uniform", "loguniform")
+            assert lo <= getattr(tuned, key) <= hi or getattr(tuned, key) == getattr(hand, key)
+    assert changed >= 1  # the search moved at least one follower of each vehicle
 
 
 @pytest.mark.parametrize("vehicle", VEHICLES)
