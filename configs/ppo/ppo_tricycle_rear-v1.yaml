@@ -13,7 +13,7 @@
 
 mobrob_gym/PathFollowTricycleRear-v1:
   n_envs: 8
-  n_timesteps: 1_000_000         # [steps]: the steered vehicles learn later; ~17 min at ~1,000 steps/s
+  n_timesteps: 1_500_000         # [steps]: the rear-steered tricycle crawls (stall) up to 1M; ~17 min at ~1,500 steps/s
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
