@@ -201,6 +201,18 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     p.add_argument("args", nargs=argparse.REMAINDER, help="arguments for the script")
 
 
+def _add_env_args(p: argparse.ArgumentParser, env_id: str) -> None:
+    """``--env-id``, ``--vehicle``, ``--localiser`` of one episode (video, play)."""
+    p.add_argument("--env-id", type=env_id_arg, default=env_id, help="env id")
+    p.add_argument(
+        "--vehicle",
+        type=vehicle_arg,
+        default=None,
+        help="vehicle (default: the env id's); must match an id of one vehicle",
+    )
+    p.add_argument("--localiser", type=localiser_arg, default="mcl", help="localiser")
+
+
 def _add_video(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "video",
@@ -216,14 +228,7 @@ def _add_video(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--track", default="s_curve", help="track name")
     p.add_argument("--out", required=True, help="the video: .gif or .mp4 (into an existing folder)")
-    p.add_argument("--env-id", type=env_id_arg, default="mobrob_gym/PathFollow-v0", help="env id")
-    p.add_argument(
-        "--vehicle",
-        type=vehicle_arg,
-        default=None,
-        help="vehicle (default: the env id's); must match an id of one vehicle",
-    )
-    p.add_argument("--localiser", type=localiser_arg, default="mcl", help="localiser")
+    _add_env_args(p, "mobrob_gym/PathFollow-v0")
     p.add_argument("--seed", type=int, default=0, help="reset seed")
     p.add_argument(
         "--every", type=positive_int, default=2, help="keep one frame in this many steps"
@@ -277,14 +282,7 @@ def _add_play(sub: argparse._SubParsersAction) -> None:
         "key script instead (with --headless, without a window). Off track, stall and time "
         "limit are relaxed to an hour unless --strict.",
     )
-    p.add_argument("--env-id", type=env_id_arg, default="mobrob_gym/PathFollow-v1", help="env id")
-    p.add_argument(
-        "--vehicle",
-        type=vehicle_arg,
-        default=None,
-        help="vehicle (default: the env id's); must match an id of one vehicle",
-    )
-    p.add_argument("--localiser", type=localiser_arg, default="mcl", help="localiser")
+    _add_env_args(p, "mobrob_gym/PathFollow-v1")
     p.add_argument(
         "--localiser-mode",
         choices=("tracking", "global"),

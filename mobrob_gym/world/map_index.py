@@ -71,6 +71,27 @@ def _cell_of(v, v0, inv, n):  # pragma: no cover - compiled
     return int(f)
 
 
+@inline_kernel
+def _nearest_sq(x, y, c, rows, start, items):  # pragma: no cover - compiled
+    """Squared distance from ``(x, y)`` to the nearest segment listed in cell ``c`` (inf if
+    none): ``rows[j]`` = start point, direction, 1 / squared length."""
+    best = math.inf
+    for q in range(start[c], start[c + 1]):
+        j = items[q]
+        wx = x - rows[j, 0]
+        wy = y - rows[j, 1]
+        ex = rows[j, 2]
+        ey = rows[j, 3]
+        t = (wx * ex + wy * ey) * rows[j, 4]
+        t = min(max(t, 0.0), 1.0)
+        dx = wx - t * ex
+        dy = wy - t * ey
+        d2 = dx * dx + dy * dy
+        if d2 < best:
+            best = d2
+    return best
+
+
 @kernel
 def grid_nearest(p, rows, start, items, x0, y0, inv, nx, ny, out):  # pragma: no cover
     """``out[i]``: distance from ``p[i]`` to the nearest segment (``rows`` as in
@@ -83,21 +104,7 @@ def grid_nearest(p, rows, start, items, x0, y0, inv, nx, ny, out):  # pragma: no
             out[i] = math.nan
             continue
         c = _cell_of(py, y0, inv, ny) * nx + _cell_of(px, x0, inv, nx)
-        best = math.inf
-        for q in range(start[c], start[c + 1]):
-            j = items[q]
-            wx = px - rows[j, 0]
-            wy = py - rows[j, 1]
-            ex = rows[j, 2]
-            ey = rows[j, 3]
-            t = (wx * ex + wy * ey) * rows[j, 4]
-            t = min(max(t, 0.0), 1.0)
-            dx = wx - t * ex
-            dy = wy - t * ey
-            d2 = dx * dx + dy * dy
-            if d2 < best:
-                best = d2
-        out[i] = math.sqrt(best)
+        out[i] = math.sqrt(_nearest_sq(px, py, c, rows, start, items))
 
 
 @inline_kernel
@@ -122,21 +129,7 @@ def _free_at(  # pragma: no cover - compiled
         ok = crossings % 2 == 1
     if ok and rows.shape[0]:
         c = _cell_of(y, y0, inv, ny) * nx + _cell_of(x, x0, inv, nx)
-        best = math.inf
-        for q in range(start[c], start[c + 1]):
-            j = items[q]
-            wx = x - rows[j, 0]
-            wy = y - rows[j, 1]
-            ex = rows[j, 2]
-            ey = rows[j, 3]
-            t = (wx * ex + wy * ey) * rows[j, 4]
-            t = min(max(t, 0.0), 1.0)
-            dx = wx - t * ex
-            dy = wy - t * ey
-            d2 = dx * dx + dy * dy
-            if d2 < best:
-                best = d2
-        ok = math.sqrt(best) > clearance
+        ok = math.sqrt(_nearest_sq(x, y, c, rows, start, items)) > clearance
     return ok
 
 
