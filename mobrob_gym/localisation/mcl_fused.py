@@ -263,16 +263,7 @@ class FusedStep:
         cz = math.nan if compass is None else finite_compass(compass)
         p, rng = self._p, self.rng
         n = p.shape[0]
-        n_inject = int(self.injection_probability() * n + 0.5)  # resample_if_due's draws
-        self.last_injected = 0
-        resample = self._ess < self.config.resample_threshold * n or n_inject > 0
-        u0, index, rows = 0.0, _NO_INDEX, _NO_ROWS
-        if resample:
-            u0 = rng.random()
-            if n_inject > 0:
-                n_inject = min(n_inject, n)
-                rows = self._injected_poses(n_inject)
-                index = distinct_indexes(rng, n, n_inject)
+        resample, u0, index, rows, n_inject = self._resample_draws(n)
         z, ll = self._noise, self._loglik
         if z.shape != (n, u.shape[0]):
             z, ll = self._noise, self._loglik = np.empty((n, u.shape[0])), np.empty(n)
@@ -285,17 +276,37 @@ class FusedStep:
             mean, cov, ll, self._step_tables(turn is not None),
         )  # fmt: skip
         if resample:
-            self._set(out)
-            self.n_resamples += 1
-            if n_inject > 0:
-                self.last_injected = n_inject
-                self.total_injected += n_inject
+            self._resampled_to(out, n_inject)
         else:
             self._p, self._estimate = out, None
         if status == STATUS_NO_TERMS:  # update had nothing to weigh with
             return frozen(self.estimate())
         terms = n_used + (gps is not None) + (compass is not None)
         return self._after_fused(prior, ll, logw, w, mean, cov, log_total, ess, status, terms)
+
+    def _resample_draws(self: Any, n: int) -> tuple:
+        """``resample_if_due``'s decision and draws, for a compiled step to carry out:
+        ``(resample, u0, index, rows, n_inject)`` (the systematic offset, the replaced
+        particles' indexes and their injected poses; none without a resampling)."""
+        n_inject = int(self.injection_probability() * n + 0.5)
+        self.last_injected = 0
+        resample = not (self._ess >= self.config.resample_threshold * n and n_inject == 0)
+        u0, index, rows = 0.0, _NO_INDEX, _NO_ROWS
+        if resample:
+            u0 = self.rng.random()
+            if n_inject > 0:
+                n_inject = min(n_inject, n)
+                rows = self._injected_poses(n_inject)
+                index = distinct_indexes(self.rng, n, n_inject)
+        return resample, u0, index, rows, n_inject
+
+    def _resampled_to(self: Any, particles: np.ndarray, n_inject: int) -> None:
+        """Keep the compiled step's resampled ``particles`` and count the resampling."""
+        self._set(particles)
+        self.n_resamples += 1
+        if n_inject > 0:
+            self.last_injected = n_inject
+            self.total_injected += n_inject
 
     def _has_terms(self: Any, readings: Any) -> bool:
         """Whether ``update(readings)`` would weigh with anything (``joint_loglik``'s terms:
@@ -327,18 +338,9 @@ class FusedStep:
             u = self.gyro_motion(u, turn)
         elif not u.flags.c_contiguous:
             u = np.ascontiguousarray(u)
-        p, rng, cfg = self._p, self.rng, self.config
+        p, rng = self._p, self.rng
         n = p.shape[0]
-        n_inject = int(self.injection_probability() * n + 0.5)  # resample_if_due's draws
-        self.last_injected = 0
-        resample = not (self._ess >= cfg.resample_threshold * n and n_inject == 0)
-        u0, index, rows = 0.0, _NO_INDEX, _NO_ROWS
-        if resample:
-            u0 = rng.random()
-            if n_inject > 0:
-                n_inject = min(n_inject, n)
-                rows = self._injected_poses(n_inject)
-                index = distinct_indexes(rng, n, n_inject)
+        resample, u0, index, rows, n_inject = self._resample_draws(n)
         z = self._motion_noise
         if z.shape != (n, u.shape[0]):
             z = self._motion_noise = np.empty((n, u.shape[0]))
@@ -348,11 +350,7 @@ class FusedStep:
         motion_summary(p, self._w, (resample, u0, index, rows), u, z,
                        self._motion_tables(turn is not None), weights, out, mean, cov)  # fmt: skip
         if resample:
-            self._set(out)
-            self.n_resamples += 1
-            if n_inject > 0:
-                self.last_injected = n_inject
-                self.total_injected += n_inject
+            self._resampled_to(out, n_inject)
         else:
             self._p = out
         pose, cov = self._summary_after_stats(out, self._w, mean, cov)

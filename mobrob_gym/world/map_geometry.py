@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from mobrob_gym.config import check_positive
-from mobrob_gym.jit import kernel
+from mobrob_gym.jit import inline_kernel, kernel
 
 __all__ = [
     "bounds_around",
@@ -72,6 +72,21 @@ def _segment_rows(s: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.column_stack((ax, ay, ex, ey, inv_ee)))
 
 
+@inline_kernel
+def segment_sq(px, py, k, j):  # pragma: no cover - compiled
+    """Squared distance from ``(px, py)`` to segment row ``k[j]`` (rows as in
+    :func:`_distance_to_segments`)."""
+    wx = px - k[j, 0]
+    wy = py - k[j, 1]
+    ex = k[j, 2]
+    ey = k[j, 3]
+    t = (wx * ex + wy * ey) * k[j, 4]
+    t = min(max(t, 0.0), 1.0)
+    dx = wx - t * ex
+    dy = wy - t * ey
+    return dx * dx + dy * dy
+
+
 @kernel
 def _distance_to_segments(px, py, k):  # pragma: no cover - compiled
     """Distance from ``(px, py)`` to the nearest segment of ``k`` (S, 5) rows ``[ax, ay, ex,
@@ -80,15 +95,7 @@ def _distance_to_segments(px, py, k):  # pragma: no cover - compiled
         return math.nan
     best = math.inf
     for j in range(k.shape[0]):
-        wx = px - k[j, 0]
-        wy = py - k[j, 1]
-        ex = k[j, 2]
-        ey = k[j, 3]
-        t = (wx * ex + wy * ey) * k[j, 4]
-        t = min(max(t, 0.0), 1.0)
-        dx = wx - t * ex
-        dy = wy - t * ey
-        d2 = dx * dx + dy * dy
+        d2 = segment_sq(px, py, k, j)
         if d2 < best:
             best = d2
     return math.sqrt(best)

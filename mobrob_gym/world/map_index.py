@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from mobrob_gym.jit import inline_kernel, kernel
-from mobrob_gym.world.map_geometry import _segment_rows, ring_edges
+from mobrob_gym.world.map_geometry import _segment_rows, ring_edges, segment_sq
 
 __all__ = ["GUARD", "EdgeBands", "IndexedFreeTest", "SegmentGrid"]
 
@@ -77,16 +77,7 @@ def _nearest_sq(x, y, c, rows, start, items):  # pragma: no cover - compiled
     none): ``rows[j]`` = start point, direction, 1 / squared length."""
     best = math.inf
     for q in range(start[c], start[c + 1]):
-        j = items[q]
-        wx = x - rows[j, 0]
-        wy = y - rows[j, 1]
-        ex = rows[j, 2]
-        ey = rows[j, 3]
-        t = (wx * ex + wy * ey) * rows[j, 4]
-        t = min(max(t, 0.0), 1.0)
-        dx = wx - t * ex
-        dy = wy - t * ey
-        d2 = dx * dx + dy * dy
+        d2 = segment_sq(x, y, rows, items[q])
         if d2 < best:
             best = d2
     return best
