@@ -23,8 +23,11 @@ Two kinds of walker (``beside_fraction`` of them walk beside the path, the rest 
   ``yield_distance`` [m] (people let a moving machine pass).
 - **Keeping clear of the robot** (both kinds): a step that would end within ``keep_clear``
   [m] of the robot's reference point, and closer than before, is not taken: the person stands
-  (a wanderer then picks another waypoint after a pause). So people do not walk into the
-  robot; the robot can still drive into a person, which is the controller's failure.
+  for that step, then a beside-walker turns round and gives up a crossing (back to its side),
+  a wanderer picks another waypoint, one that leads away from the robot, after a
+  0.5 s pause. So people do not walk into the robot,
+  and a robot waiting for a person is not waited for in turn (no mutual standstill); the robot
+  can still drive into a person, which is the controller's failure.
 - **Wandering.** A person walks in a straight line to a waypoint in the free space (within
   ``wander_range`` [m] along each axis, at least ``min_offset`` from the centre line, in line
   of sight: the straight walk stays ``radius`` clear of walls and clutter), pauses there for
@@ -250,7 +253,7 @@ class People:
         self._place(np.asarray(start_xy, dtype=np.float64).reshape(2))
         self.bodies: list[pymunk.Body] = []
         self._old = np.zeros((n, 2))
-        self._arrived = np.zeros(n, dtype=bool)
+        self._arrived = np.zeros(n, dtype=np.int8)  # 1 at the goal, 2 blocked (walk_step)
         self._cos_cross = math.cos(cfg.cross_angle)
         self._sin_cross = math.sin(cfg.cross_angle)
         self._initial = self._state()
@@ -370,11 +373,14 @@ class People:
                     f"{cfg.start_clearance} [m] clear of the start); lower world.people.count"
                 )
 
-    def _new_goal(self, at: np.ndarray) -> np.ndarray:
-        """A waypoint within ``wander_range`` of ``at``, free, off the path and in sight;
+    def _new_goal(self, at: np.ndarray, away_from: np.ndarray | None = None) -> np.ndarray:
+        """A waypoint within ``wander_range`` of ``at``, free, off the path and in sight (and,
+        given ``away_from``, one whose straight walk gets ever farther from that point);
         ``at`` itself if none of ``_BATCH`` candidates is (the walker then pauses again)."""
         reach = self.config.wander_range
         cand = at + self.rng.uniform(-reach, reach, (_BATCH, 2))
+        if away_from is not None:
+            cand = cand[(cand - at) @ (at - away_from) > 0.0]
         cand = cand[self._free(cand, self.config.radius)]
         cand = cand[self._off_path(cand)]
         for lo, hi in ((0, 2), (2, 8)):  # the first two, then six more: mostly one test
@@ -417,7 +423,7 @@ class People:
                   cfg.dwell_prob, cfg.dwell_max, -math.expm1(-cfg.cross_rate * period))  # fmt: skip
         if self._arrived.any():
             for j in np.flatnonzero(self._arrived):
-                self._arrive(int(j), u)
+                self._arrive(int(j), u, robot_xy if self._arrived[j] == 2 else None)
         old = self._old
         if not self.bodies:  # not (yet) in a space
             return
@@ -475,11 +481,17 @@ class People:
         for j in i[arrive]:
             self._arrive(int(j), u)
 
-    def _arrive(self, j: int, u: np.ndarray) -> None:
-        """Wanderer ``j`` is at its goal: pause, and pick the next."""
-        self.goal[j] = self._new_goal(self.positions[j])
+    def _arrive(self, j: int, u: np.ndarray, blocked_by: np.ndarray | None = None) -> None:
+        """Wanderer ``j`` is at its goal, or was kept off the robot at ``blocked_by`` [m]:
+        pause, and pick the next waypoint (when blocked, one that leads away from the robot,
+        after 0.5 s, as when none was found)."""
+        self.goal[j] = self._new_goal(self.positions[j], blocked_by)
         stuck = bool(np.all(self.goal[j] == self.positions[j]))  # retry after a pause
-        self.dwell[j] = max(u[j, 2] * self.config.pause_max, 0.5 if stuck else 0.0)
+        if blocked_by is not None:
+            pause = 0.5
+        else:
+            pause = max(u[j, 2] * self.config.pause_max, 0.5 if stuck else 0.0)
+        self.dwell[j] = pause
 
     # --- reset --------------------------------------------------------------------------------
 

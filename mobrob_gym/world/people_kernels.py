@@ -95,10 +95,13 @@ def walk_step(period, robot_x, robot_y, yield_distance, keep_clear, u, modes, s,
               p_cross):  # pragma: no cover - compiled  # fmt: skip
     """One step of everyone (see :meth:`mobrob_gym.world.people.People.step`): a pausing
     person waits out ``period`` [s]; beside-walkers as :func:`beside_step`; wanderers walk
-    ``speed * period`` towards their goal (``arrived[i]`` set on reaching it: the caller
+    ``speed * period`` towards their goal (``arrived[i]`` (int8) 1 on reaching it: the caller
     picks the next). A step that would end closer than ``keep_clear`` [m] to the robot and
-    closer than before is not taken (the person stands; a wanderer also gets ``arrived``, so
-    the caller sends it elsewhere after a pause); ``keep_clear`` 0 never blocks. ``old`` gets
+    closer than before is not taken: the person stands this step, and a beside-walker turns
+    round (``direction`` flipped) and gives up a crossing (``crossing`` False: back to its
+    side), a wanderer gets ``arrived`` 2 (the caller sends it to another waypoint after a
+    short pause), so that a robot waiting for the person is not waited for in turn;
+    ``keep_clear`` 0 never blocks. ``old`` gets
     the positions before, ``velocities`` the step's."""
     for i in range(modes.shape[0]):
         ox = positions[i, 0]
@@ -108,7 +111,7 @@ def walk_step(period, robot_x, robot_y, yield_distance, keep_clear, u, modes, s,
         s0 = s[i]
         o0 = o[i]
         d0 = direction[i]
-        arrived[i] = False
+        arrived[i] = 0
         waiting = dwell[i] > 0.0
         dwell[i] = max(dwell[i] - period, 0.0)
         if not waiting:
@@ -125,7 +128,7 @@ def walk_step(period, robot_x, robot_y, yield_distance, keep_clear, u, modes, s,
                 if dist <= step:
                     positions[i, 0] = goal[i, 0]
                     positions[i, 1] = goal[i, 1]
-                    arrived[i] = True
+                    arrived[i] = 1
                 else:
                     frac = step / max(dist, 1e-12)
                     positions[i, 0] = ox + frac * vx
@@ -137,8 +140,10 @@ def walk_step(period, robot_x, robot_y, yield_distance, keep_clear, u, modes, s,
                     positions[i, 1] = oy
                     s[i] = s0
                     o[i] = o0
-                    direction[i] = d0
-                    if modes[i] != 0:
-                        arrived[i] = True
+                    if modes[i] == 0:  # turns round and gives up a crossing
+                        direction[i] = -d0
+                        crossing[i] = False
+                    else:  # steps aside: another waypoint after a short pause
+                        arrived[i] = 2
         velocities[i, 0] = (positions[i, 0] - ox) / period
         velocities[i, 1] = (positions[i, 1] - oy) / period

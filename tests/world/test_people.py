@@ -265,3 +265,38 @@ def test_keep_clear_zero_is_the_walk_without_the_rule(rooms):
         a.step(0.05, robot)
         b.step(0.05, robot)
     np.testing.assert_array_equal(a.positions, b.positions)
+
+
+@pytest.mark.parametrize("beside_fraction", [0.0, 1.0])
+def test_people_blocked_by_the_robot_do_not_stand_there(rooms, beside_fraction):
+    """A person kept off the robot turns round (beside-walkers, also giving up a crossing) or
+    picks another waypoint (wanderers): nobody is held next to a stopped robot step after
+    step, so a robot waiting for that person is not waited for in turn. (Before this rule the
+    beside-walkers stood there for 25-60 s of the 60.)"""
+    path, m = rooms
+    robot = np.asarray(path.point_at(3.0), dtype=np.float64)
+    p = _people(path, m, seed=5, count=6, beside_fraction=beside_fraction, cross_rate=0.5,
+                yield_distance=0.0, keep_clear=0.8, start_clearance=0.0)  # fmt: skip
+    held = np.zeros(6, dtype=int)  # consecutive steps near the robot, not moving, not pausing
+    longest, blocked = 0, 0
+    for _ in range(1200):
+        before, pausing = p.positions.copy(), p.dwell > 0.0
+        p.step(0.05, robot)
+        near = np.hypot(*(p.positions - robot).T) < 0.85
+        stood = near & np.all(p.positions == before, axis=1) & ~pausing
+        blocked += int(stood.sum())
+        held = np.where(stood, held + 1, 0)
+        longest = max(longest, int(held.max()))
+    assert blocked > 0  # the rule did stop people next to the robot
+    assert longest <= 1, longest
+
+
+def test_a_blocked_wanderers_next_waypoint_leads_away_from_the_robot(rooms):
+    path, m = rooms
+    p = _people(path, m, seed=3, beside_fraction=0.0)
+    at = p.positions[0].copy()
+    robot = at + np.array([0.5, 0.2])
+    for _ in range(20):
+        goal = p._new_goal(at, robot)
+        if not np.array_equal(goal, at):
+            assert float((goal - at) @ (at - robot)) > 0.0
