@@ -36,7 +36,8 @@ Measurements (seed ``i`` = ``env.reset(seed=i)``; ``--seeds`` of them):
 
 ``--v1`` runs only 2 and 3 on ``mobrob_gym/PathFollow-v1`` (the realistic preset: people
 walking, unmapped clutter, the localiser's map off by the map error, the realistic scanner
-and gyro; MCL with the preset's parameters and 300 particles), with issue 14's deadlines:
+and gyro; MCL with the preset's parameters and 300 particles, a global start with the
+preset's ``n_global``), with the v1 deadlines:
 converged within 30 s, recovered within 30 s of a kidnapping at 20 s.
 
 The cost of an MCL update is measured by ``benchmarks/bench_mcl.py``.
@@ -61,6 +62,7 @@ from benchmarks.bench_calibration import deep_merge
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import to_dict
 from mobrob_gym.localisation import Localiser, make_localiser
+from mobrob_gym.localisation.realism import LOCALISER_REALISM
 from mobrob_gym.world.kinematics import DiffDriveOdometry
 
 ENV_ID = "mobrob_gym/PathFollow-v0"  # every measurement's env, unless told otherwise
@@ -606,10 +608,14 @@ def run_all(seeds: Sequence[int], h: Horizons, log: Callable[[str], None] = prin
 def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = print) -> Report:
     """Global localisation and kidnap recovery on ``rooms`` in the v1 world
     (``V1_ENV_ID``: its realistic preset, people, clutter, map error; MCL as the preset runs
-    it, 300 particles)."""
+    it, 300 particles tracking; a global start with the preset's ``n_global``)."""
     rep = Report(list(seeds), h)
     t = time.perf_counter()
-    rep.global_.append(measure_global("rooms", seeds, h, env_id=V1_ENV_ID))
+    g = measure_global("rooms", seeds, h, env_id=V1_ENV_ID)
+    n_global = LOCALISER_REALISM["realistic"]["mcl"].get("n_global", 0)
+    if n_global:  # the preset's global start keeps its own count
+        g["mcl"] += f" (global start: {n_global})"
+    rep.global_.append(g)
     rep.wall_s["global rooms v1"] = time.perf_counter() - t
     log(f"  global rooms v1: {rep.wall_s['global rooms v1']:.0f} s")
     t = time.perf_counter()

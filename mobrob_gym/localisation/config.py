@@ -169,6 +169,13 @@ class LikelihoodFieldConfig:
     beam_skip_distance: float = 0.5  # [m] an end point this near a wall agrees with the map
     beam_skip_threshold: float = 0.3  # [-] agreeing particle fraction below which a beam goes
     beam_skip_error_threshold: float = 0.9  # [-] skipped-beam fraction that forces all beams
+    # AMCL skips beams only once the filter has converged (amcl_laser.cpp: "we only do beam
+    # skipping if the filter has converged"; pf.c pf_update_converged: every particle within
+    # dist_threshold 0.5 m of the mean along each axis). Converged here: at least
+    # beam_skip_converged_fraction of the particles within that distance of their median (1:
+    # AMCL's every particle; below 1 leaves room for augmented MCL's injected ones)
+    beam_skip_converged_distance: float = 0.5  # [m]; 0: skip beams whatever the belief
+    beam_skip_converged_fraction: float = 1.0  # [-]
 
     def __post_init__(self) -> None:
         check_positive("resolution", self.resolution, "m")
@@ -182,6 +189,9 @@ class LikelihoodFieldConfig:
         check_positive("beam_skip_distance", self.beam_skip_distance, "m")
         check_in_range("beam_skip_threshold", self.beam_skip_threshold, 0.0, 1.0)
         check_in_range("beam_skip_error_threshold", self.beam_skip_error_threshold, 0.0, 1.0)
+        check_nonneg("beam_skip_converged_distance", self.beam_skip_converged_distance, "m")
+        check_in_range("beam_skip_converged_fraction", self.beam_skip_converged_fraction,
+                       0.0, 1.0)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -189,6 +199,10 @@ class MclConfig:
     """Monte Carlo localisation (particle filter) like ROS Nav2 AMCL; see ``mcl.py``."""
 
     n_particles: int = 300  # [-] particle count (tracking; also global without KLD)
+    # a global start (no KLD) with this many particles, kept for the episode; 0: n_particles.
+    # Spread over a whole floor, 300 particles often miss the true pose (AMCL starts a global
+    # localisation with max_particles, 2000 by default in Nav2)
+    n_global: int = 0  # [-]
     motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
     sensors: SensorModelConfig = field(default_factory=SensorModelConfig)
     scan: LikelihoodFieldConfig = field(default_factory=LikelihoodFieldConfig)
@@ -229,6 +243,7 @@ class MclConfig:
                 f"{self.alpha_slow} and {self.alpha_fast}"
             )
         check_nonneg("free_space_clearance", self.free_space_clearance, "m")
+        check_int("n_global", self.n_global, 0)
         check_int("n_min", self.n_min, 1)
         check_int("n_max", self.n_max, 1)
         if self.n_max < self.n_min:

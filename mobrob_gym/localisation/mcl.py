@@ -49,7 +49,12 @@ measurement before any estimate sees them.
 - **KLD-sampling** (``kld.py``) when ``kld`` is on: the count adapts in ``[n_min, n_max]`` at
   each resampling.
 - **Global mode**: particles uniform over the map's free space (``n_max`` of them with KLD on,
-  else ``n_particles``); **tracking**: Gaussian about the given pose with std ``spread``.
+  else ``n_global``, or ``n_particles`` when that is 0); **tracking**: Gaussian about the given
+  pose with std ``spread``.
+- **Beam skipping only once converged** (AMCL's rule): with ``scan.beam_skip``, each update
+  first tests the particles (``scan_model.converged``: ``beam_skip_converged_fraction`` of
+  them within ``beam_skip_converged_distance`` of their median along each axis); while they
+  are spread, every beam counts.
 
 :meth:`MonteCarloLocaliser.step` runs the three phases as one compiled pass where the filter
 allows it (``mcl_fused.py``: the same draws, the same results to rounding). A step without a
@@ -97,7 +102,7 @@ from mobrob_gym.localisation.mcl_kernels import (
 from mobrob_gym.localisation.mcl_weighting import joint_loglik, log_ema, temper
 from mobrob_gym.localisation.measurement import measurement_terms
 from mobrob_gym.localisation.resampling import distinct_indexes, get_resampler
-from mobrob_gym.localisation.scan_model import ScanLikelihood
+from mobrob_gym.localisation.scan_model import ScanLikelihood, converged
 from mobrob_gym.world.kinematics import propagate_noised
 
 __all__ = ["MonteCarloLocaliser"]
@@ -170,7 +175,7 @@ class MonteCarloLocaliser(FusedStep, Localiser):
                 raise ValueError("mcl with a range scanner needs a map (walls and bounds)")
             max_range = float(scanner.config.max_range)
             self.field = cached_field(map, max_range, cfg, field, cache)
-            cap = max(cfg.n_particles, cfg.n_max if cfg.kld else 0)
+            cap = max(cfg.n_particles, cfg.n_global, cfg.n_max if cfg.kld else 0)
             sc = cfg.scan
             skip = (sc.beam_skip_distance, sc.beam_skip_threshold, sc.beam_skip_error_threshold)
             self._scan = ScanLikelihood(
@@ -310,7 +315,7 @@ class MonteCarloLocaliser(FusedStep, Localiser):
     ) -> None:
         cfg = self.config
         if check_mode(mode) == "global":
-            self._set(self._uniform_free(cfg.n_max if cfg.kld else cfg.n_particles))
+            self._set(self._uniform_free(cfg.n_max if cfg.kld else cfg.n_global or cfg.n_particles))
         else:
             if pose is None:
                 raise ValueError("mcl: tracking mode needs a start pose (3,); or use mode='global'")
@@ -413,6 +418,11 @@ class MonteCarloLocaliser(FusedStep, Localiser):
     def update(self, readings: Any) -> None:
         """Weight the particles by the likelihood of ``readings`` (see the module docstring)."""
         self._require()
+        if self._scan is not None and self._scan.beam_skip is not None:  # AMCL: once converged
+            sc = self.config.scan
+            self._scan.skipping = converged(
+                self._p, sc.beam_skip_converged_distance, sc.beam_skip_converged_fraction
+            )
         ll, terms = joint_loglik(
             self._p, readings, self._scan, self.config.sensors, self._terms, self._landmarks
         )

@@ -67,6 +67,11 @@ _REALISTIC: dict[str, Any] = {
         # gyro_abs 0.0015 covered 100 % of steps (too wide), these 96 %; kept for v1, where a
         # wider motion noise alone barely helps (a_rel 0.08: coverage 0.87)
         "motion_noise": {"a_rel": 0.05, "a_abs": 0.002, "gyro_abs": 0.0012, "gyro_rel": 0.05},
+        # a global start with 1000 particles (AMCL's global start uses max_particles, 2000 in
+        # Nav2; tracking keeps n_particles): on rooms with people, no compass, 20 seeds, global
+        # localisation within 30 s: 65 % at 300 particles, 85 % at 1000, 80 % at 1500
+        # (bench_localisation --v1 --seeds 20, with beam skipping only once converged)
+        "n_global": 1000,
         # compass_std: the realistic compass's 0.2 rad RMS disturbance plus its 0.03 rad noise
         "sensors": {"use_compass": False, "compass_std": 0.25, "use_beacons": False},
         # beam_exponent: the 16 beams' errors are not independent in the v1 world (a wall

@@ -16,7 +16,10 @@ within ``skip_distance`` [m] of a mapped wall for no more than a fraction ``thre
 particles is one that most particles disagree with (a person, unmapped clutter in front of
 it), and it is left out of every particle's sum. If that would leave out at least a fraction
 ``error_threshold`` of the beams with a return, the filter has probably lost track rather
-than met clutter, and all beams are used. The per-beam table runs in numpy, (N, B) at once.
+than met clutter, and all beams are used. As in AMCL, beams are skipped only while the
+filter has converged: the owner (MCL) sets ``skipping`` False while the particles are spread
+(a global start, a kidnapping), when the few beams most particles agree with say little and
+the true pose would never win.
 
 How it is fast: the per-beam end points in the robot frame ``(r_b cos a_b, r_b sin a_b)`` are
 computed once per scan, then one compiled pass
@@ -34,7 +37,19 @@ import numpy as np
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
 from mobrob_gym.localisation.mcl_kernels import ScanTables, beam_skip_table, scan_loglik_ranges
 
-__all__ = ["ScanLikelihood", "beam_skip_mask"]
+__all__ = ["ScanLikelihood", "beam_skip_mask", "converged"]
+
+
+def converged(particles: np.ndarray, distance: float, fraction: float = 1.0) -> bool:
+    """AMCL's convergence test (``pf_update_converged``), robust to a few outliers: True when
+    at least ``fraction`` of the particles ``(N, 3)`` lie within ``distance`` [m] of the
+    particles' median along each axis (AMCL: every particle, of the mean). ``distance`` 0:
+    always True (beam skipping whatever the belief)."""
+    if distance <= 0.0:
+        return True
+    xy = particles[:, :2]
+    inside = np.all(np.abs(xy - np.median(xy, axis=0)) <= distance, axis=1)
+    return bool(np.count_nonzero(inside) >= fraction * xy.shape[0])
 
 
 def beam_skip_mask(
@@ -101,6 +116,7 @@ class ScanLikelihood:
         self._table = np.empty((max(1, int(capacity)), self.beam_subset.size))  # per beam
         self._used = np.empty(self.beam_subset.size, dtype=np.bool_)
         self.n_skipped = 0  # beams left out by beam skipping at the last call
+        self.skipping = True  # with beam_skip: skip now (MCL turns it off while not converged)
 
     def used_beams(self, ranges: np.ndarray) -> np.ndarray:
         """Indexes (into the full scan) of the beams that carry an end point."""
@@ -119,9 +135,10 @@ class ScanLikelihood:
         if n > self._out.shape[0]:
             self._out = np.empty(max(n, 2 * self._out.shape[0]))
         out = self._out[:n]
-        if self.beam_skip is not None:
+        if self.beam_skip is not None and self.skipping:
             out[:] = self._skip_sum(p, r)
             return out
+        self.n_skipped = 0
         self.n_used = scan_loglik_ranges(p, r, self._args, out)
         return out
 

@@ -8,7 +8,7 @@ import pytest
 
 from mobrob_gym.config import from_mapping
 from mobrob_gym.localisation import LocaliserConfig, make_localiser
-from mobrob_gym.localisation.scan_model import beam_skip_mask
+from mobrob_gym.localisation.scan_model import beam_skip_mask, converged
 from mobrob_gym.sensors import RangeScanner, RangeScannerConfig, SensorReadings
 from mobrob_gym.world.maps import Map
 
@@ -55,3 +55,51 @@ def test_skipping_keeps_the_estimate_closer_beside_an_unmapped_wall(room, diff_m
 def test_beam_skip_config_is_validated():
     with pytest.raises(ValueError, match="beam_skip_threshold"):
         from_mapping(LocaliserConfig, {"mcl": {"scan": {"beam_skip_threshold": 1.5}}})
+
+
+def test_converged_is_amcls_test_with_room_for_outliers():
+    rng = np.random.default_rng(0)
+    tight = np.column_stack([rng.normal(2.0, 0.1, (200, 2)), rng.normal(0, 0.1, 200)])
+    assert converged(tight, 0.5)
+    spread = tight.copy()
+    spread[:10, :2] += 3.0  # 5 % of the particles elsewhere
+    assert not converged(spread, 0.5)  # AMCL: every particle near the middle
+    assert converged(spread, 0.5, fraction=0.9)
+    assert not converged(spread, 0.5, fraction=0.99)
+    assert converged(spread, 0.0)  # distance 0: skip whatever the belief
+    with pytest.raises(ValueError, match="beam_skip_converged_fraction"):
+        from_mapping(LocaliserConfig, {"mcl": {"scan": {"beam_skip_converged_fraction": 2.0}}})
+    with pytest.raises(ValueError, match="n_global"):
+        from_mapping(LocaliserConfig, {"mcl": {"n_global": -1}})
+
+
+def _localiser(room, diff_model, scan_cfg, **mcl):
+    cfg = {"mcl": {"scan": {"beam_skip": True}, "augmented": False, **mcl}}
+    return make_localiser("mcl", diff_model, room, RangeScanner(scan_cfg, room), cfg,
+                          np.random.default_rng(3))  # fmt: skip
+
+
+def test_beams_are_skipped_only_once_the_particles_have_converged(room, diff_model):
+    """AMCL's rule: a global start (particles over the whole room) uses every beam; a tight
+    tracking cloud skips the beams most particles disagree with (a wall the map lacks)."""
+    obstacle = np.array([[1.0, 1.45, 8.0, 1.45]])
+    world = Map(np.vstack([room.walls, obstacle]), room.landmarks, room.bounds)
+    scan_cfg = RangeScannerConfig(n_beams=16, max_range=6.0, range_std=0.02)
+    true = np.array([1.5, 1.0, 0.0])
+    ranges = RangeScanner(scan_cfg, world).scan(true, np.random.default_rng(1))
+    readings = SensorReadings(ranges, None, None, None, None, 0.0)
+    tracking = _localiser(room, diff_model, scan_cfg)
+    tracking.reset(true, np.array([0.05, 0.05, 0.02]))
+    tracking.update(readings)
+    assert tracking._scan.skipping and tracking._scan.n_skipped > 0
+    spread = _localiser(room, diff_model, scan_cfg, n_global=500)
+    spread.reset(mode="global")
+    assert spread.n_particles == 500  # n_global particles for a global start
+    spread.update(readings)
+    assert not spread._scan.skipping and spread._scan.n_skipped == 0
+    always = _localiser(
+        room, diff_model, scan_cfg, scan={"beam_skip": True, "beam_skip_converged_distance": 0.0}
+    )
+    always.reset(mode="global")
+    always.update(readings)
+    assert always._scan.skipping
