@@ -5,7 +5,7 @@
 # can follow them: a rounded square (14 m, closed, 1 m corners) and a 20 m open track of
 # alternating 1.5 m bends.
 name: validation
-env_id: mobrob_gym/PathFollow-v0
+env_id: mobrob_gym/PathFollow-v1    # training and sweeps replace it by their own env id
 tracks:
   - rounded_square
   - {waypoints: [[0, 0], [4, 0], [6, 3], [10, 3], [12, 0], [15, 0], [17, 2]], kind: arcs, radius: 1.5}

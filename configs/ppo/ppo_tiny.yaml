@@ -1,4 +1,5 @@
-# A few thousand steps: for the tests and a quick smoke run (not for results). A genuine
+# A few thousand steps on the frozen v0 world: the tests' tiny run and a quick smoke run (not
+# for results; `make demo` trains its v1 twin, configs/ppo/ppo_tiny-v1.yaml). A genuine
 # rl-baselines3-zoo file (python -m rl_zoo3.train --algo ppo --env mobrob_gym/PathFollow-v0
 # --gym-packages mobrob_gym -conf configs/ppo/ppo_tiny.yaml); `mobrob train` reads the
 # `mobrob:` section too, which the zoo skips.
@@ -20,7 +21,7 @@ mobrob_gym/PathFollow-v0:
 
 mobrob:
   seed: 0
-  eval_suite: configs/benchmark/tiny.yaml
+  eval_suite: configs/benchmark/tiny_v0.yaml
   eval_freq: 512                 # [steps]
   checkpoint_freq: 256           # [steps]
   keep_checkpoints: 3

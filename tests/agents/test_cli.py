@@ -8,6 +8,7 @@ from agents.cli import main
 from agents.suite import repo_root
 
 SUITE = str(repo_root() / "configs" / "benchmark" / "tiny.yaml")
+SUITE_V0 = str(repo_root() / "configs" / "benchmark" / "tiny_v0.yaml")  # the tiny run is v0
 
 
 @pytest.mark.parametrize("command", ["train", "eval", "compare", "bench", "video"])
@@ -51,7 +52,7 @@ def test_not_a_model_is_a_clear_error(capsys, tmp_path):
 
 def test_model_for_another_observation_space_is_a_clear_error(tiny_run, capsys, tmp_path):
     suite = tmp_path / "other_obs.yaml"
-    suite.write_text(open(SUITE).read() + "env_kwargs: {observation: {n_ahead: 3}}\n")
+    suite.write_text(open(SUITE_V0).read() + "env_kwargs: {observation: {n_ahead: 3}}\n")
     assert main(["eval", "--agent", str(tiny_run / "model.zip"), "--suite", str(suite)]) == 2
     err = _one_line_error(capsys)
     assert "trained for observation space" in err and "config.yaml" in err

@@ -11,6 +11,7 @@ from agents.compare import sort_key
 from agents.suite import repo_root
 
 SUITE = str(repo_root() / "configs" / "benchmark" / "tiny.yaml")
+SUITE_V0 = str(repo_root() / "configs" / "benchmark" / "tiny_v0.yaml")  # the tiny run is v0
 
 
 def test_sort_key_orders_success_then_cross_track():
@@ -30,7 +31,7 @@ def test_compare_writes_the_report(tiny_run, tmp_path):
             "stanley",
             str(tiny_run / "best_model.zip"),
             "--suite",
-            SUITE,
+            SUITE_V0,
             "--episodes",
             "1",
             "--reports-dir",

@@ -22,6 +22,7 @@ ray = pytest.importorskip("ray")
 
 REPO = repo_root()
 TINY_SUITE = REPO / "configs" / "benchmark" / "tiny.yaml"
+TINY_SUITE_V0 = REPO / "configs" / "benchmark" / "tiny_v0.yaml"  # the tiny run is v0
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +60,7 @@ def test_eval_cli_with_ray_writes_the_serial_json(local_ray, tmp_path, tiny_run)
     out = {}
     for flag in ([], ["--ray"]):
         path = tmp_path / f"m{len(flag)}.json"
-        rc = main(["eval", "--agent", str(tiny_run), "--suite", str(TINY_SUITE),
+        rc = main(["eval", "--agent", str(tiny_run), "--suite", str(TINY_SUITE_V0),
                    "--json", str(path), *flag])  # fmt: skip
         assert rc == 0
         out[len(flag)] = _without_time(json.loads(path.read_text()))

@@ -26,7 +26,7 @@ from agents.vec import make_vec_env, module_env_id
 
 REPO = repo_root()
 TINY = REPO / "configs" / "ppo" / "ppo_tiny.yaml"
-SUITE = REPO / "configs" / "benchmark" / "tiny.yaml"
+SUITE = REPO / "configs" / "benchmark" / "tiny_v0.yaml"  # ppo_tiny.yaml trains on v0
 
 
 def _column(path, name):

@@ -21,7 +21,7 @@ from agents.zoo_syntax import parse_zoo_expr, zoo_expr
 REPO = repo_root()
 TINY = REPO / "configs" / "ppo" / "ppo_tiny.yaml"
 DEFAULT = REPO / "configs" / "ppo" / "ppo_default.yaml"
-SUITE = REPO / "configs" / "benchmark" / "tiny.yaml"
+SUITE = REPO / "configs" / "benchmark" / "tiny_v0.yaml"  # ppo_tiny.yaml trains on v0
 ENV = "mobrob_gym/PathFollow-v0"
 
 pytest.importorskip("rl_zoo3")
