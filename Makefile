@@ -29,12 +29,16 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
-# The main job: a short PPO run to show training works, then every baseline and the shipped
-# PPO model on the default benchmark under MCL: leaderboard printed, report in reports/demo/.
+# The main job on the default world (mobrob_gym/PathFollow-v1, realistic): a short PPO run
+# to show training works (configs/ppo/ppo_tiny-v1.yaml, runs/demo_tiny), then every baseline,
+# tuned and :untuned, and the shipped v1 PPO model (models/ppo_differential-v1) on the default
+# benchmark's tracks under MCL, 2 seeds a track to stay within a few minutes (`mobrob compare`
+# runs all 5): leaderboard printed, report in reports/demo/ with the tiny run's learning curve.
 demo: warm
-	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob train --config configs/ppo/ppo_tiny.yaml \
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob train --config configs/ppo/ppo_tiny-v1.yaml \
 		--name demo_tiny --overwrite --no-progress-bar
-	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob compare --name demo
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(BIN)/mobrob compare --name demo --episodes 2 \
+		--run runs/demo_tiny
 
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks.run_all

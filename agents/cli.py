@@ -16,7 +16,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from agents.cli_args import agent_spec, check_output, resolve_input
-from agents.cli_parser import DEFAULT_PPO_CONFIG, build_parser
+from agents.cli_parser import (
+    DEFAULT_ENV_ID,
+    DEFAULT_PPO_CONFIG,
+    build_parser,
+    default_ppo_config,
+    pick_env_id,
+)
 from agents.errors import UsageError
 from agents.suite import repo_root
 
@@ -57,12 +63,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
     else:
         from agents.ppo_config import env_ids_in
 
-        args.config = resolve_input(args.config)
+        args.config = resolve_input(args.config or default_ppo_config(args.env_id))
         env_id = args.env_id
         if env_id is None:
-            ids = env_ids_in(args.config) if Path(args.config).is_file() else []
-            if len(ids) > 1 and "mobrob_gym/PathFollow-v0" in ids:
-                env_id = "mobrob_gym/PathFollow-v0"
+            env_id = pick_env_id(env_ids_in(args.config) if Path(args.config).is_file() else [])
         config = load_ppo_config(args.config, env_id)
         changes = {
             "n_timesteps": args.n_timesteps,
@@ -160,10 +164,15 @@ def applicable_baselines(vehicles) -> list[str]:
     return [n for n in baseline_names() if any(applies_to(n, spec) for spec in specs)]
 
 
-def shipped_models(vehicles) -> list[str]:
-    """The trained models shipped in ``models/ppo_<vehicle>/model.zip`` that exist."""
-    found = (repo_root() / "models" / f"ppo_{v}" / "model.zip" for v in vehicles)
-    return [str(p) for p in found if p.is_file()]
+def shipped_models(vehicles, env_id: str = DEFAULT_ENV_ID) -> list[str]:
+    """The trained models shipped for ``env_id``'s version that exist: on a v0 id
+    ``models/ppo_<vehicle>/model.zip``, on any other the run folder ``models/ppo_<vehicle>-v1``
+    (its ``best_model.zip``, the best validation checkpoint)."""
+    if env_id.endswith("-v0"):
+        found = [repo_root() / "models" / f"ppo_{v}" / "model.zip" for v in vehicles]
+        return [str(p) for p in found if p.is_file()]
+    found = [repo_root() / "models" / f"ppo_{v}-v1" for v in vehicles]
+    return [str(p) for p in found if (p / "model.zip").is_file()]
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
@@ -172,7 +181,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
     suite = _suite_from_args(args)
     given = [agent_spec(a) for a in args.agents] if args.agents else None
-    agents = given or applicable_baselines(suite.vehicles) + shipped_models(suite.vehicles)
+    agents = given or (
+        applicable_baselines(suite.vehicles) + shipped_models(suite.vehicles, suite.env_id)
+    )
     if not agents:
         raise UsageError("no agents: pass --agents (the baselines package is not installed)")
     out = Path(args.reports_dir) / (args.name or suite.name)

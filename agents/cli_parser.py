@@ -15,10 +15,46 @@ from agents.cli_args import (
 )
 from agents.suite import DEFAULT_SUITE, repo_root
 
-__all__ = ["DEFAULT_PPO_CONFIG", "build_parser"]
+__all__ = [
+    "DEFAULT_ENV_ID",
+    "DEFAULT_PPO_CONFIG",
+    "V0_PPO_CONFIG",
+    "build_parser",
+    "default_ppo_config",
+    "pick_env_id",
+]
 
 _FMT = HelpFormatter
-DEFAULT_PPO_CONFIG = repo_root() / "configs" / "ppo" / "ppo_default.yaml"
+#: the default world: the realistic v1 (v0, the ideal world, is frozen for published results)
+DEFAULT_ENV_ID = "mobrob_gym/PathFollow-v1"
+_PPO = repo_root() / "configs" / "ppo"
+#: ``mobrob train``'s config without ``--config`` and ``--env-id``: the v1 differential robot's
+DEFAULT_PPO_CONFIG = _PPO / "ppo_differential-v1.yaml"
+#: the v0 ids' config (every v0 id has a block): the shipped v0 models were trained with it
+V0_PPO_CONFIG = _PPO / "ppo_default.yaml"
+
+
+def default_ppo_config(env_id: str | None) -> str:
+    """``mobrob train``'s config when ``--config`` is not given, from the checkout: a v0 id's
+    is ``configs/ppo/ppo_default.yaml``, any other id's ``configs/ppo/ppo_<vehicle>-v1.yaml``
+    (its vehicle; differential for ``PathFollow-v1``), no id's :data:`DEFAULT_PPO_CONFIG`."""
+    from agents.suite import registered_vehicle
+
+    if env_id is None:
+        return str(DEFAULT_PPO_CONFIG)
+    if env_id.endswith("-v0"):
+        return str(V0_PPO_CONFIG)
+    return str(_PPO / f"ppo_{registered_vehicle(env_id) or 'differential'}-v1.yaml")
+
+
+def pick_env_id(ids: list[str]) -> str | None:
+    """The block ``mobrob train`` takes from a config of several env ids when ``--env-id`` is
+    not given: :data:`DEFAULT_ENV_ID` if the config has it, else ``PathFollow-v0`` if it has
+    that (``ppo_default.yaml``), else None (the config's loader asks for ``--env-id``)."""
+    for env_id in (DEFAULT_ENV_ID, "mobrob_gym/PathFollow-v0"):
+        if len(ids) > 1 and env_id in ids:
+            return env_id
+    return None
 
 
 def _add_train(sub: argparse._SubParsersAction) -> None:
@@ -31,14 +67,18 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--config",
-        default=str(DEFAULT_PPO_CONFIG.relative_to(repo_root())),
-        help=f"PPO config YAML, an rl_zoo3 hyperparameter file ({PATH_RULE})",
+        default=None,
+        help="PPO config YAML, an rl_zoo3 hyperparameter file "
+        f"({PATH_RULE}; default: {DEFAULT_PPO_CONFIG.relative_to(repo_root())}; with "
+        "--env-id, that id's: configs/ppo/ppo_<vehicle>-v1.yaml for a v1 id, "
+        f"{V0_PPO_CONFIG.relative_to(repo_root())} for a v0 id)",
     )
     p.add_argument(
         "--env-id",
         default=None,
-        help="env id block of the config (required if it has several; default "
-        "mobrob_gym/PathFollow-v0 when present)",
+        help="env id block of the config (required if it has several; default: the only "
+        f"one, else {DEFAULT_ENV_ID} when present, else mobrob_gym/PathFollow-v0); "
+        "mobrob_gym/PathFollow-v0 trains on the frozen ideal world",
     )
     p.add_argument("--name", default=None, help="run name (default: <config>_<env>_s<seed>)")
     p.add_argument("--runs-dir", default="runs", help="folder of the run folders")
@@ -96,8 +136,9 @@ def _add_suite_args(p: argparse.ArgumentParser) -> None:
         "--env-id",
         type=env_id_arg,
         default=None,
-        help="a mobrob_gym env id (default: the suite's); an id of one vehicle "
-        "(PathFollowAckermann-v0) runs that vehicle only",
+        help="a mobrob_gym env id (default: the suite's; the shipped suites' is "
+        f"{DEFAULT_ENV_ID}, the *_v0.yaml suites' mobrob_gym/PathFollow-v0); an id of one "
+        "vehicle (PathFollowAckermann-v1) runs that vehicle only",
     )
     p.add_argument("--track", nargs="+", default=None, help="tracks (default: the suite's)")
     p.add_argument(
@@ -177,8 +218,9 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
         "--agents",
         nargs="+",
         default=None,
-        help="agents (baseline names, model paths; default: every baseline and the shipped "
-        "models/ppo_<vehicle>/model.zip of the suite's vehicles)",
+        help="agents (baseline names, model paths; default: every baseline that applies, "
+        "tuned and :untuned, and the shipped PPO model of each of the suite's vehicles: "
+        "models/ppo_<vehicle>-v1 on a v1 id, models/ppo_<vehicle>/model.zip on a v0 id)",
     )
     _add_suite_args(p)
     p.add_argument("--name", default=None, help="report name (default: the suite's)")
@@ -194,7 +236,9 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
         formatter_class=_FMT,
         help="run a benchmarks/ script",
         description="Run benchmarks/<name>.py (as `python -m benchmarks.<name>`)"
-        "; arguments after the name go to the script.",
+        "; arguments after the name go to the script. run_all (the default) runs every "
+        f"benchmark, those that measure one env id on {DEFAULT_ENV_ID} (its --env-id "
+        "mobrob_gym/PathFollow-v0: the v0 runs).",
     )
     p.add_argument("--list", action="store_true", help="list the benchmark scripts")
     p.add_argument("name", nargs="?", default=None, help="benchmark (default: run_all)")
@@ -228,7 +272,7 @@ def _add_video(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--track", default="s_curve", help="track name")
     p.add_argument("--out", required=True, help="the video: .gif or .mp4 (into an existing folder)")
-    _add_env_args(p, "mobrob_gym/PathFollow-v0")
+    _add_env_args(p, DEFAULT_ENV_ID)
     p.add_argument("--seed", type=int, default=0, help="reset seed")
     p.add_argument(
         "--every", type=positive_int, default=2, help="keep one frame in this many steps"
@@ -282,7 +326,7 @@ def _add_play(sub: argparse._SubParsersAction) -> None:
         "key script instead (with --headless, without a window). Off track, stall and time "
         "limit are relaxed to an hour unless --strict.",
     )
-    _add_env_args(p, "mobrob_gym/PathFollow-v1")
+    _add_env_args(p, DEFAULT_ENV_ID)
     p.add_argument(
         "--localiser-mode",
         choices=("tracking", "global"),
