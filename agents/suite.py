@@ -3,7 +3,7 @@
 A suite YAML (``configs/benchmark/*.yaml``)::
 
     name: default
-    env_id: mobrob_gym/PathFollow-v0
+    env_id: mobrob_gym/PathFollow-v1           # the default world (default_v0.yaml: v0)
     tracks: [s_curve, figure_eight, hairpin]   # held out: training uses random tracks
     vehicles: [differential]
     localisers: [mcl]
@@ -100,7 +100,7 @@ class BenchmarkSuite:
     """Tracks x vehicles x localisers x scenarios, ``episodes`` seeds each (module docstring)."""
 
     name: str = "default"
-    env_id: str = "mobrob_gym/PathFollow-v0"
+    env_id: str = "mobrob_gym/PathFollow-v1"  # a suite YAML without env_id: the default world
     tracks: tuple[Any, ...] = ("s_curve", "figure_eight", "hairpin")
     vehicles: tuple[str, ...] = ("differential",)
     localisers: tuple[str, ...] = ("mcl",)

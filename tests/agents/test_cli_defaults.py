@@ -51,6 +51,12 @@ def test_the_suites_are_on_v1_and_their_v0_copies_differ_only_in_the_env_id(name
     assert load_suite().env_id == DEFAULT_ENV_ID  # the suite without --suite
 
 
+def test_a_suite_that_names_no_env_id_runs_on_the_default_world(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("tracks: [s_curve]\n")
+    assert load_suite(path).env_id == DEFAULT_ENV_ID
+
+
 def test_every_id_has_a_default_ppo_config_with_its_block():
     assert default_ppo_config(None) == str(DEFAULT_PPO_CONFIG)
     assert DEFAULT_ENV_ID in env_ids_in(DEFAULT_PPO_CONFIG)
