@@ -202,6 +202,10 @@ class MclConfig:
     alpha_slow: float = 0.001  # [-] rate of the long-term average of the measurement likelihood
     alpha_fast: float = 0.1  # [-] rate of the short-term average
     free_space_clearance: float = 0.0  # [m] clearance of global / injected particles from walls
+    # how many of injection's draws are made at once (poses and slots are i.i.d. either way:
+    # these change which draws an episode gets, not their distribution; v1 pools more)
+    injection_pool: int = 64  # [-] free-space poses drawn at once, handed out until spent
+    slot_pool: int = 0  # [-] uniforms drawn at once for the replaced slots (0: per injection)
     # KLD-sampling (Fox 2003): the particle count adapts in [n_min, n_max] at each resampling
     kld: bool = False
     n_min: int = 100  # [-]
@@ -229,6 +233,8 @@ class MclConfig:
                 f"{self.alpha_slow} and {self.alpha_fast}"
             )
         check_nonneg("free_space_clearance", self.free_space_clearance, "m")
+        check_int("injection_pool", self.injection_pool, 1)
+        check_int("slot_pool", self.slot_pool, 0)
         check_int("n_min", self.n_min, 1)
         check_int("n_max", self.n_max, 1)
         if self.n_max < self.n_min:

@@ -44,8 +44,10 @@ measurement before any estimate sees them.
   ``round(max(0, 1 - w_fast / w_slow) * N)`` particles (picked uniformly, without
   replacement) are replaced by poses drawn uniformly over ``map.free_space_sample`` with a
   uniform heading; both averages carry on, as in Thrun's table (Nav2 AMCL restarts them after
-  an injection, which injects less often). The poses come from a pool of 64 drawn at once
-  (i.i.d.: the same distribution), refilled when it runs short.
+  an injection, which injects less often). The poses come from a pool of ``injection_pool``
+  (64) drawn at once (i.i.d.: the same distribution), refilled when it runs short; with
+  ``slot_pool`` > 0 (v1) the replaced slots come by Floyd's algorithm (compiled) from a pool
+  of that many uniforms, else from ``resampling.distinct_indexes`` per injection.
 - **KLD-sampling** (``kld.py``) when ``kld`` is on: the count adapts in ``[n_min, n_max]`` at
   each resampling.
 - **Global mode**: particles uniform over the map's free space (``n_max`` of them with KLD on,
@@ -91,6 +93,7 @@ from mobrob_gym.localisation.mcl_fused import FusedStep
 from mobrob_gym.localisation.mcl_kernels import (
     cluster_summary,
     combine_normalise,
+    floyd_subset,
     pose_stats,
     systematic_gather,
 )
@@ -101,8 +104,6 @@ from mobrob_gym.localisation.scan_model import ScanLikelihood
 from mobrob_gym.world.kinematics import propagate_noised
 
 __all__ = ["MonteCarloLocaliser"]
-
-_INJECTION_POOL = 64  # free-space poses drawn at once for augmented-MCL injection [-]
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -197,6 +198,7 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         self.total_injected = 0
         self.last_temper = 1.0
         self._pool, self._pool_next = np.zeros((0, 3)), 0  # injection poses, next unused
+        self._slot_u, self._slot_next = np.zeros(0), 0  # slot_pool's uniforms, next unused
         self._uniform = (np.zeros(0), np.zeros(0))  # uniform log-weights and weights
         self._map_bounds = None if map is None else tuple(float(b) for b in map.bounds)
         self._terms = measurement_terms(cfg.sensors)  # the GPS, compass, beacon constants
@@ -289,18 +291,37 @@ class MonteCarloLocaliser(FusedStep, Localiser):
 
     def _injected_poses(self, n: int) -> np.ndarray:
         """``n`` poses uniform over the free space for augmented-MCL injection, served from a
-        pool of ``_INJECTION_POOL`` drawn at once (i.i.d., so distributed as if each were
-        drawn when needed; one draw of free-space points costs about as much for 64 as for
-        one); refilled when it runs short, emptied at :meth:`reset`."""
+        pool of ``config.injection_pool`` drawn at once (i.i.d., so distributed as if each
+        were drawn when needed; one draw of free-space points costs about as much for 64 as
+        for one); refilled when it runs short, emptied at :meth:`reset`."""
         if self._pool.shape[0] - self._pool_next < n:
             try:
-                self._pool = self._uniform_free(max(n, _INJECTION_POOL))
+                self._pool = self._uniform_free(max(n, self.config.injection_pool))
             except ValueError:  # too little free space for a pool's draw budget: just n
                 self._pool = self._uniform_free(n)
             self._pool_next = 0
         i = self._pool_next
         self._pool_next = i + n
         return self._pool[i : i + n]
+
+    def _injection(self, n: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Augmented MCL's injection into a resampled set of ``n``: the ``k`` injected poses
+        (k, 3) (:meth:`_injected_poses`), then the distinct slots (k,) they replace, a
+        uniformly random k-subset of ``range(n)``: with ``config.slot_pool`` > 0 by
+        :func:`~mobrob_gym.localisation.mcl_kernels.floyd_subset` on ``k`` uniforms of a pool
+        of that many drawn at once (refilled when short, emptied at :meth:`reset`), else
+        ``resampling.distinct_indexes`` (draws per injection)."""
+        rows = self._injected_poses(k)
+        size = self.config.slot_pool
+        if size == 0:
+            return distinct_indexes(self.rng, n, k), rows
+        i = self._slot_next
+        if self._slot_u.shape[0] - i < k:
+            self._slot_u, i = self.rng.random(max(k, size)), 0
+        self._slot_next = i + k
+        slots = np.empty(k, dtype=np.int64)
+        floyd_subset(self._slot_u[i : i + k], n, slots)
+        return slots, rows
 
     def reset(
         self,
@@ -321,6 +342,7 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         self._log_slow = self._log_fast = None
         self.n_resamples = self.last_injected = self.total_injected = 0
         self._pool, self._pool_next = np.zeros((0, 3)), 0
+        self._slot_u, self._slot_next = np.zeros(0), 0
 
     # -- motion -----------------------------------------------------------------------------
     def predict(self, increments: np.ndarray, dtheta: float | None = None) -> None:
@@ -402,7 +424,8 @@ class MonteCarloLocaliser(FusedStep, Localiser):
             new = self._p[self._resampler(self._w, self.rng)]
         if n_inject > 0:
             n_inject = min(n_inject, new.shape[0])
-            new[distinct_indexes(self.rng, new.shape[0], n_inject)] = self._injected_poses(n_inject)
+            slots, rows = self._injection(new.shape[0], n_inject)
+            new[slots] = rows
             self.last_injected = n_inject
             self.total_injected += n_inject
         self._set(new)

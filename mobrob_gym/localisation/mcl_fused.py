@@ -71,7 +71,6 @@ from mobrob_gym.localisation.mcl_kernels import (
     used_beam_points,
 )
 from mobrob_gym.localisation.measurement import finite_compass, finite_pair
-from mobrob_gym.localisation.resampling import distinct_indexes
 from mobrob_gym.world.kinematics import noise_std, noised_motion, propagate_noised
 
 _PI = math.pi
@@ -296,8 +295,7 @@ class FusedStep:
             u0 = self.rng.random()
             if n_inject > 0:
                 n_inject = min(n_inject, n)
-                rows = self._injected_poses(n_inject)
-                index = distinct_indexes(self.rng, n, n_inject)
+                index, rows = self._injection(n, n_inject)
         return resample, u0, index, rows, n_inject
 
     def _resampled_to(self: Any, particles: np.ndarray, n_inject: int) -> None:

@@ -14,7 +14,9 @@ Each replaces a chain of small numpy calls whose cost was mostly call overhead a
 - :func:`weighted_mean_pose`, :func:`second_moment` -- :mod:`belief`'s summaries (both at
   once: :func:`pose_stats`);
 - :func:`systematic_pick` -- systematic resampling's search (``np.searchsorted`` on the
-  cumulative weights, side right); :func:`systematic_gather` the resampled rows themselves.
+  cumulative weights, side right); :func:`systematic_gather` the resampled rows themselves;
+- :func:`floyd_subset` -- a uniformly random k-subset by Floyd's algorithm from k uniforms
+  (augmented MCL's replaced slots; reference: ``resampling.distinct_indexes``'s small-k branch).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ __all__ = [
     "beam_sum",
     "cluster_summary",
     "combine_normalise",
+    "floyd_subset",
     "pose_stats",
     "scan_loglik",
     "scan_loglik_ranges",
@@ -257,6 +260,25 @@ def systematic_gather(p, w, u, out):  # pragma: no cover - compiled
     for j in range(out.shape[0]):
         for c in range(p.shape[1]):
             out[j, c] = p[idx[j], c]
+
+
+@kernel
+def floyd_subset(r, n, out):  # pragma: no cover - compiled
+    """``out`` (k,) distinct indexes, a uniformly random k-subset of ``range(n)`` (k <= n), by
+    Floyd's algorithm on the uniforms ``r`` (k,) in [0, 1): step ``j`` takes ``t = min(int(r[j]
+    top), top - 1)`` uniform in ``range(top)``, ``top = n - k + 1 + j``, or ``top - 1`` where
+    ``t`` was taken before (``resampling.distinct_indexes``'s small-k branch, the same ints)."""
+    k = out.shape[0]
+    for j in range(k):
+        top = n - k + 1 + j
+        t = int(r[j] * top)
+        if t > top - 1:
+            t = top - 1
+        for m in range(j):
+            if out[m] == t:
+                t = top - 1
+                break
+        out[j] = t
 
 
 @kernel

@@ -67,6 +67,10 @@ _REALISTIC: dict[str, Any] = {
         # gyro_abs 0.0015 covered 100 % of steps (too wide), these 96 %; kept for v1, where a
         # wider motion noise alone barely helps (a_rel 0.08: coverage 0.87)
         "motion_noise": {"a_rel": 0.05, "a_abs": 0.002, "gyro_abs": 0.0012, "gyro_rel": 0.05},
+        # injection's draws in larger pools (the same distribution; augmented MCL injects on
+        # most v1 steps, ~25 of 300 particles, so a 64-pose pool refilled every other step)
+        "injection_pool": 1024,
+        "slot_pool": 4096,
         # compass_std: the realistic compass's 0.2 rad RMS disturbance plus its 0.03 rad noise
         "sensors": {"use_compass": False, "compass_std": 0.25, "use_beacons": False},
         # beam_exponent: the 16 beams' errors are not independent in the v1 world (a wall
