@@ -531,6 +531,14 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         major_var = 0.5 * (a + c) + math.sqrt(0.25 * (a - c) ** 2 + b * b)
         if major_var <= cfg.cluster_radius**2 and cov[2, 2] <= cfg.cluster_heading**2:
             return mean, cov
+        return self._cluster_summary(p, w, mean, cov)
+
+    def _cluster_summary(
+        self, p: np.ndarray, w: np.ndarray, mean: np.ndarray, cov: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The heaviest cluster's ``mean`` and ``cov`` of a multimodal ``p``, ``w``, in place
+        (:func:`~mobrob_gym.localisation.mcl_kernels.cluster_summary`)."""
+        cfg = self.config
         xmin, ymin, xmax, ymax = self._bounds()
         cell = cfg.cluster_radius  # heaviest_cluster's grid
         nx = max(1, math.ceil((xmax - xmin) / cell))

@@ -194,14 +194,21 @@ def mcl_step(
 
 
 @kernel
-def motion_summary(p, w, resampling, u, z, motion, weights, out, mean, cov):  # pragma: no cover
+def motion_summary(
+    p, w, resampling, u, z, motion, weights, out, mean, cov, radius2, heading2
+):  # pragma: no cover - compiled
     """A step without a measurement term (a step between scans): ``resample_if_due``'s
     resampling (``resampling`` as :func:`mcl_step`'s, on ``p`` (N, 3) and ``w`` (N,)), the
     motion of :func:`~mobrob_gym.world.kinematics.propagate_noised` (``u`` (k,), the draws
     ``z`` (N, k), ``motion`` a :class:`MotionTables`) into ``out`` (N, 3), then
     :func:`~mobrob_gym.localisation.mcl_kernels.pose_stats` of ``out`` with ``weights`` (N,)
     (the uniform ones after a resampling, else ``w``) into ``mean`` (3,) and ``cov`` (3, 3):
-    the kernels that ``predict`` and ``estimate`` call, in one call, so the same floats."""
+    the kernels that ``predict`` and ``estimate`` call, in one call, so the same floats.
+    Returns the estimate rule's verdict on them, as ``MonteCarloLocaliser._summary_after_stats``
+    writes it (the same comparisons on the same floats): :data:`STATUS_NONFINITE` when
+    ``mean`` or ``cov`` has a non-finite entry, :data:`STATUS_UNIMODAL` when the major (x, y)
+    variance is at most ``radius2`` [m^2] and the heading variance at most ``heading2``
+    [rad^2], else :data:`STATUS_MULTIMODAL` (the caller takes the heaviest cluster)."""
     t = MotionTables(*motion)
     due, u0, slots, poses = resampling
     src = p
@@ -214,6 +221,19 @@ def motion_summary(p, w, resampling, u, z, motion, weights, out, mean, cov):  # 
         src = scratch
     propagate_noised(src, u, t.rel, t.absolute, z, t.model, t.c0, t.c1, out)
     pose_stats(out, weights, mean, cov)
+    for j in range(3):
+        if not math.isfinite(mean[j]):
+            return STATUS_NONFINITE
+        for c in range(3):
+            if not math.isfinite(cov[j, c]):
+                return STATUS_NONFINITE
+    a = cov[0, 0]
+    b = cov[0, 1]
+    d = cov[1, 1]
+    major_var = 0.5 * (a + d) + math.sqrt(0.25 * (a - d) ** 2 + b * b)
+    if major_var <= radius2 and cov[2, 2] <= heading2:
+        return STATUS_UNIMODAL
+    return STATUS_MULTIMODAL
 
 
 class FusedStep:
@@ -345,14 +365,20 @@ class FusedStep:
         rng.standard_normal(out=z)  # predict's draws
         weights = self._uniform_for(n)[1] if resample else self._w
         out, mean, cov = np.empty_like(p), np.empty(3), np.empty((3, 3))
-        motion_summary(p, self._w, (resample, u0, index, rows), u, z,
-                       self._motion_tables(turn is not None), weights, out, mean, cov)  # fmt: skip
+        cfg = self.config
+        status = motion_summary(p, self._w, (resample, u0, index, rows), u, z,
+                                self._motion_tables(turn is not None), weights, out, mean, cov,
+                                cfg.cluster_radius**2, cfg.cluster_heading**2)  # fmt: skip
         if resample:
             self._resampled_to(out, n_inject)
         else:
             self._p = out
-        pose, cov = self._summary_after_stats(out, self._w, mean, cov)
-        est = self._estimate_of(pose, cov)
+        if status == STATUS_UNIMODAL:  # finite: valid unless degenerate (_estimate_of)
+            est = Estimate(mean, cov, self._ess / n, not self._degenerate)
+        else:
+            if status == STATUS_MULTIMODAL:
+                mean, cov = self._cluster_summary(out, weights, mean, cov)
+            est = self._estimate_of(mean, cov)
         est.pose.flags.writeable = est.cov.flags.writeable = False
         self._estimate = est
         return est
