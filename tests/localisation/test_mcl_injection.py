@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
+import pytest
 from scipy import stats
 
 from mobrob_gym.localisation import LocaliserConfig, MclConfig, make_localiser
@@ -103,3 +104,28 @@ def test_pooled_injection_keeps_same_seed_same_run(room, scanner, diff_model) ->
             got.append(loc.particles.copy())
         runs.append(np.stack(got))
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_pool_sizes_are_validated_by_name() -> None:
+    with pytest.raises(ValueError, match="injection_pool"):
+        MclConfig(injection_pool=0)
+    with pytest.raises(ValueError, match="slot_pool"):
+        MclConfig(slot_pool=-1)
+    with pytest.raises(ValueError, match="slot_pool"):
+        MclConfig(slot_pool=2.0)
+
+
+def test_v1_pools_injection_and_v0_keeps_its_draws() -> None:
+    """v1's realistic preset pools the injection's draws; v0 keeps 64 poses and per-injection
+    slots (its frozen episodes depend on them)."""
+    import gymnasium as gym
+
+    import mobrob_gym  # noqa: F401  (registers the ids)
+
+    pools = {}
+    for version in ("v0", "v1"):
+        env = gym.make(f"mobrob_gym/PathFollow-{version}")
+        mcl = env.unwrapped.config.localiser.mcl
+        pools[version] = (mcl.injection_pool, mcl.slot_pool)
+        env.close()
+    assert pools == {"v0": (64, 0), "v1": (1024, 4096)}
