@@ -72,6 +72,10 @@ _REALISTIC: dict[str, Any] = {
         # localisation within 30 s: 65 % at 300 particles, 85 % at 1000, 80 % at 1500
         # (bench_localisation --v1 --seeds 20, with beam skipping only once converged)
         "n_global": 1000,
+        # injection's draws in larger pools (the same distribution; augmented MCL injects on
+        # most v1 steps, ~25 of 300 particles, so a 64-pose pool refilled every other step)
+        "injection_pool": 1024,
+        "slot_pool": 4096,
         # compass_std: the realistic compass's 0.2 rad RMS disturbance plus its 0.03 rad noise
         "sensors": {"use_compass": False, "compass_std": 0.25, "use_beacons": False},
         # beam_exponent: the 16 beams' errors are not independent in the v1 world (a wall
