@@ -114,7 +114,54 @@ def _frame(
     return length, corridor, inset, box, st, clear
 
 
-def _inside(seg: Segment, box: tuple[float, float, float, float]) -> bool:
+class _ArcCandidate:
+    """A drawn arc before the bounds and clearance tests: the fields those tests read
+    (``length``, ``bbox()``, ``point_at(u)``), computed as :meth:`ArcSegment.trusted_from_start`
+    and :class:`ArcSegment` compute them, bit for bit, without the segment's arrays. Most
+    drawn arcs are rejected; :func:`random_track` builds the :class:`ArcSegment` of an
+    accepted one (``tests/paths/test_random_tracks.py`` compares the two)."""
+
+    __slots__ = ("_a0", "_a1", "_cx", "_cy", "_ends", "_radius", "_sig", "length")
+
+    def __init__(self, x: float, y: float, heading: float, radius: float, sweep: float) -> None:
+        sig = 1.0 if sweep > 0 else -1.0
+        cx = x - sig * radius * math.sin(heading)
+        cy = y + sig * radius * math.cos(heading)
+        a0 = heading - sig * 0.5 * math.pi
+        a1 = a0 + sweep
+        self._cx, self._cy, self._radius, self._sig = cx, cy, radius, sig
+        self._a0, self._a1 = a0, a1
+        self.length = radius * abs(sweep)
+        self._ends = (
+            cx + radius * math.cos(a0),
+            cy + radius * math.sin(a0),
+            cx + radius * math.cos(a1),
+            cy + radius * math.sin(a1),
+        )
+
+    def bbox(self) -> tuple[float, float, float, float]:
+        """:meth:`ArcSegment.bbox`."""
+        cx, cy, radius = self._cx, self._cy, self._radius
+        a0, a1 = sorted((self._a0, self._a1))
+        sx, sy, ex, ey = self._ends
+        xs, ys = [sx, ex], [sy, ey]
+        k = math.ceil(a0 / (0.5 * math.pi))
+        while k * 0.5 * math.pi <= a1:
+            a = k * 0.5 * math.pi
+            xs.append(cx + radius * math.cos(a))
+            ys.append(cy + radius * math.sin(a))
+            k += 1
+        return min(xs), min(ys), max(xs), max(ys)
+
+    def point_at(self, u: np.ndarray) -> np.ndarray:
+        """:meth:`ArcSegment.point_at`."""
+        a = self._a0 + self._sig * np.clip(u, 0.0, self.length) / self._radius
+        return np.stack(
+            [self._cx + self._radius * np.cos(a), self._cy + self._radius * np.sin(a)], -1
+        )
+
+
+def _inside(seg: Segment | _ArcCandidate, box: tuple[float, float, float, float]) -> bool:
     x0, y0, x1, y1 = seg.bbox()
     return x0 >= box[0] and y0 >= box[1] and x1 <= box[2] and y1 <= box[3]
 
@@ -196,7 +243,7 @@ def random_track(
     centre = (0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]))
     half = (0.5 * (box[2] - box[0]), 0.5 * (box[3] - box[1]))
 
-    def seg_samples(seg: Segment) -> tuple[np.ndarray, np.ndarray]:
+    def seg_samples(seg: Segment | _ArcCandidate) -> tuple[np.ndarray, np.ndarray]:
         """The points every ``spacing`` along ``seg`` (its start excluded) and their local
         arc lengths: tested against the track so far, kept when ``seg`` is accepted."""
         m = max(1, math.ceil(seg.length / spacing))
@@ -216,8 +263,9 @@ def random_track(
         if tries > max_tries:
             raise _give_up("smooth track", length, bounds)
         remaining = length - total
+        seg: Segment | _ArcCandidate
         if not segs:
-            seg: Segment = LineSegment(
+            seg = LineSegment(
                 (x, y),
                 (
                     x + min(lead_in, remaining) * math.cos(h),
@@ -236,11 +284,13 @@ def random_track(
                 p_left = 0.8 if math.sin(to_c) > 0 else 0.2
             turn = rng.uniform(*turns) * (1.0 if rng.random() < p_left else -1.0)
             turn = math.copysign(min(abs(turn), remaining / radius), turn)
-            seg = ArcSegment.trusted_from_start(x, y, h, radius, turn)
+            seg = _ArcCandidate(x, y, h, radius, turn)
         inside = _inside(seg, box)
         if inside:
             pts, u = seg_samples(seg)
         if inside and far_enough(pts, total + u):
+            if isinstance(seg, _ArcCandidate):  # the segment itself only once accepted
+                seg = ArcSegment.trusted_from_start(x, y, h, radius, turn)
             states.append((x, y, h, total, len(samples)))
             segs.append(seg)
             x, y = (float(v) for v in seg.end)

@@ -108,6 +108,29 @@ def test_self_clearance_kernel_matches_the_numpy_expression():
     assert _nearest_far_sample(pts, s_new, old[:0], s_old[:0], gap) == np.inf
 
 
+def test_a_drawn_arc_is_tested_as_the_arc_segment_it_becomes():
+    """random_track tests a drawn arc through _ArcCandidate and builds the ArcSegment only
+    when the arc is accepted: length, bounding box and sample points must be the segment's,
+    bit for bit, or the track would change."""
+    from mobrob_gym.paths.random_tracks import _ArcCandidate
+    from mobrob_gym.paths.segments import ArcSegment
+
+    rng = np.random.default_rng(3)
+    for _ in range(400):
+        x, y = rng.uniform(-8.0, 8.0, 2)
+        h = rng.uniform(-math.pi, math.pi)
+        radius = rng.uniform(0.3, 4.0)
+        sweep = rng.uniform(1e-3, 2.0 * math.pi) * rng.choice((-1.0, 1.0))
+        args = (float(x), float(y), float(h), float(radius), float(sweep))
+        cand, arc = _ArcCandidate(*args), ArcSegment.trusted_from_start(*args)
+        assert cand.length == arc.length
+        assert cand.bbox() == arc.bbox()
+        m = int(rng.integers(1, 40))
+        u = arc.length * np.arange(1, m + 1) / m
+        assert np.array_equal(cand.point_at(u), arc.point_at(u))
+        assert np.array_equal(cand.point_at(u[-1:] + 1.0), arc.point_at(u[-1:] + 1.0))  # clipped
+
+
 def test_turn_range_is_checked_before_the_unchecked_arcs():
     from mobrob_gym.paths import random_track
 
