@@ -154,11 +154,35 @@ class _ArcCandidate:
         return min(xs), min(ys), max(xs), max(ys)
 
     def point_at(self, u: np.ndarray) -> np.ndarray:
-        """:meth:`ArcSegment.point_at`."""
-        a = self._a0 + self._sig * np.clip(u, 0.0, self.length) / self._radius
-        return np.stack(
-            [self._cx + self._radius * np.cos(a), self._cy + self._radius * np.sin(a)], -1
-        )
+        """:meth:`ArcSegment.point_at` at arc lengths ``u >= 0`` (M,) [m]: the same float
+        operations (IEEE addition and multiplication commute), in place."""
+        a = np.minimum(u, self.length)  # the clip into [0, length] of u >= 0
+        a *= self._sig
+        a /= self._radius
+        a += self._a0
+        return _columns(np.cos(a), np.sin(a), self._radius, self._cx, self._cy)
+
+
+def _columns(c: np.ndarray, s: np.ndarray, scale: float, x0: float, y0: float) -> np.ndarray:
+    """``(M, 2)``: the rows ``(x0 + scale * c, y0 + scale * s)`` [m] (``c``, ``s`` are
+    overwritten)."""
+    out = np.empty((c.shape[0], 2))
+    c *= scale
+    c += x0
+    s *= scale
+    s += y0
+    out[:, 0] = c
+    out[:, 1] = s
+    return out
+
+
+def _line_points(seg: LineSegment, u: np.ndarray) -> np.ndarray:
+    """``seg.point_at(u)`` at arc lengths ``u >= 0`` (M,) [m], bit for bit."""
+    v = np.minimum(u, seg.length)  # the clip into [0, length] of u >= 0
+    out = np.empty((v.shape[0], 2))
+    out[:, 0] = seg._x0 + v * seg.tx
+    out[:, 1] = seg._y0 + v * seg.ty
+    return out
 
 
 def _inside(seg: Segment | _ArcCandidate, box: tuple[float, float, float, float]) -> bool:
@@ -248,6 +272,8 @@ def random_track(
         arc lengths: tested against the track so far, kept when ``seg`` is accepted."""
         m = max(1, math.ceil(seg.length / spacing))
         u = seg.length * np.arange(1, m + 1) / m
+        if isinstance(seg, LineSegment):
+            return _line_points(seg, u), u
         return seg.point_at(u), u
 
     def far_enough(pts: np.ndarray, s_new: np.ndarray) -> bool:

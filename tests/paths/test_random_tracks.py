@@ -111,9 +111,9 @@ def test_self_clearance_kernel_matches_the_numpy_expression():
 def test_a_drawn_arc_is_tested_as_the_arc_segment_it_becomes():
     """random_track tests a drawn arc through _ArcCandidate and builds the ArcSegment only
     when the arc is accepted: length, bounding box and sample points must be the segment's,
-    bit for bit, or the track would change."""
-    from mobrob_gym.paths.random_tracks import _ArcCandidate
-    from mobrob_gym.paths.segments import ArcSegment
+    bit for bit, or the track would change; so must a line's samples (_line_points)."""
+    from mobrob_gym.paths.random_tracks import _ArcCandidate, _line_points
+    from mobrob_gym.paths.segments import ArcSegment, LineSegment
 
     rng = np.random.default_rng(3)
     for _ in range(400):
@@ -129,6 +129,10 @@ def test_a_drawn_arc_is_tested_as_the_arc_segment_it_becomes():
         u = arc.length * np.arange(1, m + 1) / m
         assert np.array_equal(cand.point_at(u), arc.point_at(u))
         assert np.array_equal(cand.point_at(u[-1:] + 1.0), arc.point_at(u[-1:] + 1.0))  # clipped
+        line = LineSegment((x, y), (x + radius * math.cos(h), y + radius * math.sin(h)))
+        v = line.length * np.arange(1, m + 1) / m
+        assert np.array_equal(_line_points(line, v), line.point_at(v))
+        assert np.array_equal(_line_points(line, v + 1.0), line.point_at(v + 1.0))
 
 
 def test_turn_range_is_checked_before_the_unchecked_arcs():
