@@ -170,12 +170,10 @@ def place_clutter(
     placed = np.zeros((0, 3))  # circumscribed circles
     boxes, circles = [], []
     kinds = rng.random(cfg.count) < cfg.cylinder_fraction
-    seg = np.diff(centre, axis=0)
-    seg_len = np.hypot(seg[:, 0], seg[:, 1])
-    cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+    line = _CentreLine(centre)
     for cyl in kinds:
         for n in _BATCHES:
-            c = _beside(centre, seg, seg_len, cum, rng, cfg.path_clearance, n)
+            c = line.beside(rng, cfg.path_clearance, n)
             if cyl:
                 r = rng.uniform(*cfg.cylinder_radius, n)
                 reach = inner = r
@@ -243,6 +241,35 @@ def place_clutter(
     return Clutter(np.array(boxes).reshape(-1, 4, 2), np.array(circles).reshape(-1, 3))
 
 
+class _CentreLine:
+    """The centre line's pieces as :meth:`beside` reads them, made once per
+    :func:`place_clutter` call: the unit tangent and left normal of every piece (the
+    candidates' arithmetic per piece, done once instead of once per candidate; the same
+    floats)."""
+
+    def __init__(self, centre: np.ndarray) -> None:
+        seg = np.diff(centre, axis=0)
+        seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        self.centre = centre
+        self.cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+        self.last = seg.shape[0] - 1
+        self.tangent = seg / np.maximum(seg_len, 1e-12)[:, None]
+        self.normal = np.column_stack((-self.tangent[:, 1], self.tangent[:, 0]))
+
+    def beside(self, rng: np.random.Generator, clearance: float, n: int) -> np.ndarray:
+        """``n`` candidate centres ``(n, 2)`` [m] beside the centre line: uniform in arc
+        length, on either side, ``clearance`` to ``clearance + _REACH`` [m] off it."""
+        cum = self.cum
+        s = rng.uniform(0.0, cum[-1], n)
+        off = rng.uniform(clearance, clearance + _REACH, n)
+        off *= np.where(rng.random(n) < 0.5, 1.0, -1.0)
+        k = np.searchsorted(cum, s, side="right")
+        k -= 1
+        np.minimum(np.maximum(k, 0, out=k), self.last, out=k)  # the clip into the pieces
+        base = self.centre[k] + self.tangent[k] * (s - cum[k])[:, None]
+        return base + off[:, None] * self.normal[k]
+
+
 def _beside(
     centre: np.ndarray,
     seg: np.ndarray,
@@ -253,7 +280,8 @@ def _beside(
     n: int,
 ) -> np.ndarray:
     """``n`` candidate centres ``(K, 2)`` [m] beside the centre line: uniform in arc
-    length, on either side, ``clearance`` to ``clearance + _REACH`` [m] off it."""
+    length, on either side, ``clearance`` to ``clearance + _REACH`` [m] off it. The
+    reference of :meth:`_CentreLine.beside` (the same draws and points)."""
     s = rng.uniform(0.0, cum[-1], n)
     off = rng.uniform(clearance, clearance + _REACH, n)
     off *= np.where(rng.random(n) < 0.5, 1.0, -1.0)

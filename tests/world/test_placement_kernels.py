@@ -41,3 +41,23 @@ def test_boxes_containing_is_the_numpy_box_test():
     np.testing.assert_array_equal(boxes_containing(pts, corners), expected)
     assert 0 < expected.sum() < 50
     assert not boxes_containing(np.zeros((0, 2)), corners).any()
+
+
+def test_candidates_beside_the_centre_line_are_the_per_candidate_reference():
+    """place_clutter draws its candidates through _CentreLine.beside (the pieces' tangents
+    and normals made once); the points and the generator's state must be those of the
+    per-candidate reference _beside, bit for bit."""
+    from mobrob_gym.paths import random_track
+    from mobrob_gym.world.clutter import _beside, _CentreLine
+
+    centre = random_track(np.random.default_rng(2), length=15.0).sample(0.05)[1]
+    centre = np.vstack((centre[:5], centre[4:5], centre[5:]))  # a zero-length piece
+    seg = np.diff(centre, axis=0)
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    cum = np.concatenate(([0.0], np.cumsum(seg_len)))
+    line = _CentreLine(centre)
+    for n in (1, 64, 1216):
+        a, b = np.random.default_rng(n), np.random.default_rng(n)
+        got = line.beside(a, 0.6, n)
+        np.testing.assert_array_equal(got, _beside(centre, seg, seg_len, cum, b, 0.6, n))
+        assert a.random() == b.random()
