@@ -177,13 +177,20 @@ def reset_cost(env_id: str, resets: int, seed: int = 0) -> tuple[float, float]:
     """``(mean reset [ms], mean step [ms])`` of ``env_id``: ``resets`` resets with different
     seeds (``seed``, ``seed + 1``, ...; as a trainer's resets each draw a new episode, so no
     per-seed cache hits), each followed by up to 20 steps of the follow policy, in one
-    process (the step time is the mean over all those steps). The ratio of the two is what
-    a reset costs in steps."""
+    process (the step time is the mean over all those steps), after two untimed warm-up
+    episodes of up to 20 steps. The ratio of the two is what a reset costs in steps."""
     env = gym.make(env_id)
     act = follow_policy(env.unwrapped)
     rng = np.random.default_rng(seed)
     clock = time.perf_counter
-    env.reset(seed=seed + 10_000)  # warm-up (imports, kernels)
+    for w in range(2):  # warm-up, untimed: the imports and every kernel's first call (a
+        # kernel's first call in a process loads it from numba's cache, 0.1-1 s in all, which
+        # would otherwise land in the first timed steps)
+        obs, _ = env.reset(seed=seed + 10_000 + w)
+        for _ in range(20):
+            obs, _, terminated, truncated, _ = env.step(act(obs, rng))
+            if terminated or truncated:
+                break
     t_resets, t_steps, steps = 0.0, 0.0, 0
     for k in range(resets):
         t0 = clock()
