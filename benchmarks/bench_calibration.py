@@ -12,6 +12,15 @@ Reported per localiser (over all steps of all episodes):
 - ``coverage``: fraction of steps where the true position lies inside the reported 95 %
   ellipse, the error's squared Mahalanobis distance under ``estimate.cov[:2, :2]`` at most
   ``CHI2_95_2DOF`` = 5.991 (a calibrated belief: about 0.95; the target band 0.90-0.98);
+- ``coverage_scan``: the same over the steps that brought a new scan only (``readings.ranges``
+  not None; NaN without a scanner). With a scanner slower than the control rate most steps
+  bring none, and on those a particle filter's estimate may hold particles no measurement has
+  weighted yet (augmented MCL's injected ones), whose spread widens the reported ellipse far
+  beyond the error; ``coverage`` pools both kinds of step, this one shows the belief on the
+  steps where it was weighted;
+- ``sd_ratio``: the median over steps of the reported position std along the ellipse's major
+  axis, divided by the RMS error (near 1 for a belief as wide as its errors; far above 1: a
+  belief that covers by being much too wide);
 - ``heading_rmse`` [rad], ``success`` (fraction of episodes that reached the end),
   ``episodes``, ``hours`` of simulated time;
 - ``cross_track_rms`` [m]: RMS of the true cross-track error (``info["cross_track_error"]``)
@@ -141,14 +150,15 @@ def run_episode(
     """One episode, ``controller`` driving on the estimate: per step ``t``, ``true`` (T, 3),
     ``est`` (T, 3), ``cov`` (T, 3, 3), ``cross_track`` (T,) [m] (true); the odometry's view
     of each step, ``forward`` (T,) [m] (the encoders' travel) and ``turn`` (T,) [rad] (the
-    gyro's, or the encoders' without a gyro); the true ``start`` pose (3,); whether it ended
-    in success and whether it hit a person."""
+    gyro's, or the encoders' without a gyro); ``scan`` (T,) bool: whether the step brought a
+    new scan; the true ``start`` pose (3,); whether it ended in success and whether it hit a
+    person."""
     env = gym.make(env_id, **kwargs)
     obs, _ = env.reset(seed=seed)
     ctrl = make_controller(controller, env)
     dt = float(env.unwrapped.control_dt)
     start = np.array(env.unwrapped.episode_view.true_pose)
-    t, true, est, cov, xte, fwd, turn = [], [], [], [], [], [], []
+    t, true, est, cov, xte, fwd, turn, scan = [], [], [], [], [], [], [], []
     success = person = False
     while True:
         action, _ = ctrl.predict(obs)
@@ -159,6 +169,7 @@ def run_episode(
         est.append(np.array(view.estimate.pose))
         cov.append(np.array(view.estimate.cov))
         xte.append(float(info["cross_track_error"]))
+        scan.append(getattr(view.readings, "ranges", None) is not None)
         enc_turn = view.yaw_rate * dt  # the encoders' (dx, dtheta) -> travel along the heading
         fwd.append(view.speed * dt / math.cos(enc_turn))
         gyro = getattr(view.readings, "gyro", None)
@@ -171,7 +182,7 @@ def run_episode(
     return {"t": np.array(t), "true": np.array(true), "est": np.array(est),
             "cov": np.array(cov), "cross_track": np.array(xte), "success": success,
             "person": person, "start": start, "forward": np.array(fwd),
-            "turn": np.array(turn)}  # fmt: skip
+            "turn": np.array(turn), "scan": np.array(scan, bool)}  # fmt: skip
 
 
 def motion_residuals(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
@@ -186,8 +197,11 @@ def motion_residuals(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
       per metre travelled (the rest of the sideways slip);
     - ``forward_rel`` [-]: RMS of the forward residual per metre travelled, and
       ``forward_bias`` [-]: its mean per metre (the wheels' scale error);
+    - ``forward_bias_rms`` [-] and ``forward_bias_max`` [-]: the RMS and the largest magnitude
+      over the episodes of each episode's own ``forward_bias`` (the per-episode scale error: a
+      wheel-radius draw and the slip of one run, which no white per-step noise describes);
     - ``turn_std`` [rad]: std of the turn residual per step (the gyro's error)."""
-    lat, along, fwd, turn, dturn = [], [], [], [], []
+    lat, along, fwd, turn, dturn, ep_bias = [], [], [], [], [], []
     for ep in episodes:
         poses = np.vstack([ep["start"][None, :], ep["true"]])
         d = np.diff(poses[:, :2], axis=0)
@@ -197,6 +211,9 @@ def motion_residuals(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
         fwd.append(ep["forward"])
         turn.append(ep["turn"])
         dturn.append(wrap_angle(np.diff(poses[:, 2])) - ep["turn"])
+        travel = float(np.abs(ep["forward"]).sum())
+        if travel > 0.0:
+            ep_bias.append(float((along[-1] - ep["forward"]).sum()) / travel)
     lat, along, fwd, turn, dturn = map(np.concatenate, (lat, along, fwd, turn, dturn))
     ft = fwd * turn
     slope = float(ft @ lat / (ft @ ft)) if ft @ ft > 0 else math.nan
@@ -208,28 +225,35 @@ def motion_residuals(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
         "lateral_slip": math.sqrt(float(rest @ rest) / per_m) if per_m > 0 else math.nan,
         "forward_rel": math.sqrt(float(res @ res) / per_m) if per_m > 0 else math.nan,
         "forward_bias": float(res.sum() / np.abs(fwd).sum()) if per_m > 0 else math.nan,
+        "forward_bias_rms": rmse(np.array(ep_bias)),
+        "forward_bias_max": float(np.max(np.abs(ep_bias))) if ep_bias else math.nan,
         "turn_std": float(np.std(dturn)),
     }
 
 
 def summarise(episodes: Sequence[Mapping[str, Any]], dt: float) -> dict[str, Any]:
     """The module docstring's figures over ``episodes`` (control period ``dt`` [s])."""
-    errs, deltas, covs, heads, losses, steps = [], [], [], [], 0, 0
+    errs, deltas, covs, heads, scans, losses, steps = [], [], [], [], [], 0, 0
     for ep in episodes:
         e = position_errors(ep["true"][:, :2], ep["est"][:, :2])
         errs.append(e)
         deltas.append(ep["est"][:, :2] - ep["true"][:, :2])
         covs.append(ep["cov"][:, :2, :2])
         heads.append(wrap_angle(ep["est"][:, 2] - ep["true"][:, 2]))
+        scans.append(np.asarray(ep.get("scan", np.zeros(e.size, bool)), bool))
         losses += loss_events(e)
         steps += e.size
     err = np.concatenate(errs)
+    delta, cov, scan = np.concatenate(deltas), np.concatenate(covs), np.concatenate(scans)
+    major = np.sqrt(np.linalg.eigvalsh(cov)[:, -1]) if cov.size else np.zeros(0)
     hours = steps * dt / 3600.0
     return {
         "rmse": rmse(err),
         "p99": float(np.percentile(err, 99)),
         "losses_per_h": losses / hours if hours > 0 else math.nan,
-        "coverage": coverage(np.concatenate(deltas), np.concatenate(covs)),
+        "coverage": coverage(delta, cov),
+        "coverage_scan": coverage(delta[scan], cov[scan]),
+        "sd_ratio": float(np.median(major)) / rmse(err) if err.size and rmse(err) > 0 else math.nan,
         "heading_rmse": rmse(np.concatenate(heads)),
         "success": float(np.mean([ep["success"] for ep in episodes])),
         "cross_track_rms": rmse(np.concatenate([ep["cross_track"] for ep in episodes])),
@@ -275,14 +299,16 @@ def measure(
 
 
 def table(rows: Sequence[Mapping[str, Any]]) -> str:
-    head = ("| localiser | RMSE [m] | p99 [m] | losses / h | 95 % coverage | heading RMSE [deg] "
-            "| cross-track RMS [m] | success | person hit | episodes |\n"
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")  # fmt: skip
+    head = ("| localiser | RMSE [m] | p99 [m] | losses / h | 95 % coverage | coverage, scan steps "
+            "| median sd / RMSE | heading RMSE [deg] | cross-track RMS [m] | success | person hit "
+            "| episodes |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")  # fmt: skip
     lines = [head]
     for r in rows:
         lines.append(
             f"| {r['localiser']} | {r['rmse']:.3f} | {r['p99']:.3f} | {r['losses_per_h']:.1f} "
-            f"| {r['coverage']:.3f} | {math.degrees(r['heading_rmse']):.2f} "
+            f"| {r['coverage']:.3f} | {r['coverage_scan']:.3f} | {r['sd_ratio']:.2f} "
+            f"| {math.degrees(r['heading_rmse']):.2f} "
             f"| {r['cross_track_rms']:.3f} | {r['success']:.2f} "
             f"| {r['person_collisions']:.2f} | {r['episodes']} |"
         )

@@ -78,6 +78,28 @@ def test_summarise_pools_the_episodes():
     assert row["cross_track_rms"] == pytest.approx(np.sqrt((0.03**2 + 0.04**2) / 2))
     assert row["success"] == 0.5 and row["person_collisions"] == 0.5
     assert row["hours"] == pytest.approx(2 * n * 0.05 / 3600)
+    assert np.isnan(row["coverage_scan"])  # no step brought a scan
+    assert row["sd_ratio"] == pytest.approx(1.0)  # std 0.1 m for an error of 0.1 m
+
+
+def test_scan_step_coverage_leaves_out_the_inflated_steps():
+    """Every fourth step brings a scan and a belief 10x too sure (std 0.01 m for a 0.1 m
+    error); the other steps an ellipse inflated 100x (std 10 m), as unweighted injected
+    particles make it: the pooled coverage says 0.75, the scan steps 0, and the median std is
+    far above the error."""
+    n = 100
+    scan = np.arange(n) % 4 == 0
+    std = np.where(scan, 0.01, 10.0)
+    cov = np.zeros((n, 3, 3))
+    cov[:, 0, 0] = cov[:, 1, 1] = cov[:, 2, 2] = std**2
+    est = np.zeros((n, 3))
+    est[:, 1] = 0.1
+    ep = {"t": np.arange(n) * 0.05, "true": np.zeros((n, 3)), "est": est, "cov": cov,
+          "cross_track": np.zeros(n), "success": True, "person": False, "scan": scan}  # fmt: skip
+    row = summarise([ep], 0.05)
+    assert row["coverage"] == pytest.approx(0.75)
+    assert row["coverage_scan"] == 0.0
+    assert row["sd_ratio"] == pytest.approx(100.0)
 
 
 def test_motion_residuals_of_known_motions():
@@ -107,6 +129,26 @@ def test_motion_residuals_of_known_motions():
     m = motion_residuals([episode(arc)])
     assert m["lateral_turn"] == pytest.approx(-0.5 * 0.99, rel=1e-3)
     assert m["forward_bias"] == pytest.approx(-0.01, abs=1e-3)
+    assert exact["forward_bias_rms"] < 1e-9
+
+
+def test_per_episode_scale_error():
+    """Two episodes whose wheels read 2 % and 4 % long (the truth moves 1/1.02 and 1/1.04 of
+    the encoders' travel): the pooled bias is their travel-weighted mean, the per-episode RMS
+    and maximum are the episodes' own."""
+    fwd = np.full(200, 0.02)
+    turn = np.zeros(200)
+
+    def episode(scale):
+        x = np.concatenate([[0.0], np.cumsum(fwd * scale)])
+        poses = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=1)
+        return {"start": poses[0], "true": poses[1:], "forward": fwd, "turn": turn}
+
+    m = motion_residuals([episode(1 / 1.02), episode(1 / 1.04)])
+    b1, b2 = 1 / 1.02 - 1, 1 / 1.04 - 1
+    assert m["forward_bias"] == pytest.approx((b1 + b2) / 2, rel=1e-9)
+    assert m["forward_bias_rms"] == pytest.approx(np.sqrt((b1**2 + b2**2) / 2), rel=1e-9)
+    assert m["forward_bias_max"] == pytest.approx(abs(b2), rel=1e-9)
 
 
 def test_the_v1_ekf_belief_is_not_wildly_overconfident():
