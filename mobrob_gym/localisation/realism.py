@@ -75,7 +75,11 @@ _REALISTIC: dict[str, Any] = {
         # the particle cloud shrinks below the error (Probabilistic Robotics, ch. 6: the
         # independence assumption; AMCL's answer is max_beams). Tempering each beam's
         # log-likelihood by 0.6 (about 10 independent beams' worth) took the v1 coverage from
-        # 0.86 to 0.95 at RMSE 0.049 -> 0.052 m (bench_calibration; 0.5 gave 0.97)
+        # 0.86 to 0.95 at RMSE 0.049 -> 0.052 m (bench_calibration; 0.5 gave 0.97). That is the
+        # coverage pooled over all steps, which unweighted injected particles inflate on the
+        # steps without a scan; on the steps with a scan the preset covers 0.59-0.76 on the
+        # four v1 vehicles (docs/localisation_results.md, "v1 calibration, round 2": MCL's
+        # injection needs fixing before this model can be calibrated on the honest figure)
         "scan": {
             "z_hit": 0.5,
             "z_rand": 0.5,
