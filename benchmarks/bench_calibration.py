@@ -36,8 +36,8 @@ A localiser spec is a name with optional flags after colons: ``mcl``, ``mcl:noco
 (``use_gyro``), ``oracle`` (the truth, the controller's reference), e.g. ``--localisers mcl
 mcl:nocompass ekf odometry odometry:nogyro``.
 ``--realism LEVEL`` composes ``SENSOR_REALISM[LEVEL]`` (as ``sensors=``) and
-``LOCALISER_REALISM[LEVEL]`` (under the spec's localiser config), for env ids whose presets do
-not do it themselves (the v0 ids)::
+``localiser_realism(LEVEL, vehicle)`` (under the spec's localiser config), for env ids whose
+presets do not do it themselves (the v0 ids)::
 
     python -m benchmarks.bench_calibration --env-id mobrob_gym/PathFollow-v0 --realism realistic \\
         --localisers mcl mcl:nocompass ekf odometry odometry:nogyro --seeds 3 \\
@@ -65,7 +65,7 @@ import numpy as np
 import mobrob_gym  # noqa: F401  (registers the ids)
 from baselines import make_controller
 from mobrob_gym.angles import wrap_angle
-from mobrob_gym.localisation.realism import LOCALISER_REALISM
+from mobrob_gym.localisation.realism import LOCALISER_REALISM, localiser_realism
 from mobrob_gym.sensors.realism import SENSOR_REALISM
 
 LOSS_THRESHOLD = 0.5  # [m] an error above this is a loss of localisation
@@ -133,10 +133,14 @@ def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, An
     return out
 
 
-def localiser_config(spec: str, realism: str | None) -> dict[str, Any]:
-    """The ``localiser=`` mapping of a spec ``name[:flag...]`` (see the module docstring)."""
+def localiser_config(
+    spec: str, realism: str | None, vehicle: str = "differential"
+) -> dict[str, Any]:
+    """The ``localiser=`` mapping of a spec ``name[:flag...]`` (see the module docstring), over
+    ``localiser_realism(realism, vehicle)`` when ``realism`` is given."""
     name, *flags = spec.split(":")
-    cfg: dict[str, Any] = deep_merge(LOCALISER_REALISM[realism] if realism else {}, {"name": name})
+    preset = localiser_realism(realism, vehicle) if realism else {}
+    cfg: dict[str, Any] = deep_merge(preset, {"name": name})
     for flag in flags:
         if flag not in FLAGS:
             raise ValueError(f"unknown localiser flag {flag!r} in {spec!r}; valid: {sorted(FLAGS)}")
@@ -277,12 +281,14 @@ def measure(
     """Rows (one per localiser spec) of :func:`summarise` over ``tracks`` x ``seeds``; with
     ``motion`` also ``row["motion"]``, :func:`motion_residuals` of the same episodes."""
     base = dict(env_kwargs)
+    vehicle = base.get("vehicle", gym.spec(env_id).kwargs.get("vehicle", "differential"))
+    vehicle = vehicle.get("kind", "differential") if isinstance(vehicle, Mapping) else vehicle
     if realism:
         base["sensors"] = deep_merge(SENSOR_REALISM[realism], base.get("sensors", {}))
     rows = []
     for spec in specs:
         t0 = time.perf_counter()
-        kwargs = {**base, "localiser": deep_merge(localiser_config(spec, realism),
+        kwargs = {**base, "localiser": deep_merge(localiser_config(spec, realism, vehicle),
                                                  base.get("localiser", {}))}  # fmt: skip
         episodes = []
         for track in tracks:

@@ -4,7 +4,8 @@
 preset: a nested mapping of config overrides composed from the sensors' parameter sets
 (:data:`~mobrob_gym.sensors.realism.SENSOR_REALISM`), the world's
 (:data:`~mobrob_gym.world.realism.REALISM_PRESETS`: people, unmapped clutter, a map error,
-floor patches) and the localisers' (:data:`~mobrob_gym.localisation.realism.LOCALISER_REALISM`).
+floor patches) and the localisers' (:data:`~mobrob_gym.localisation.realism.LOCALISER_REALISM`,
+with a per-vehicle part: :func:`~mobrob_gym.localisation.realism.localiser_realism`).
 ``ideal`` overrides nothing: the v0 world.
 
 ``version`` (0 or 1; the ids ``-v0`` and ``-v1`` register it) adds the version's defaults
@@ -27,7 +28,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from mobrob_gym.config import check_choice, check_int, to_dict
-from mobrob_gym.localisation.realism import LOCALISER_REALISM
+from mobrob_gym.localisation.realism import localiser_realism
 from mobrob_gym.sensors.realism import SENSOR_REALISM
 from mobrob_gym.world.realism import REALISM_PRESETS
 
@@ -61,9 +62,12 @@ VERSION_DEFAULTS: dict[int, dict[str, Any]] = {
 }
 
 
-def realism_overrides(level: str) -> dict[str, Any]:
-    """The nested overrides of realism ``level`` (a fresh copy: ``sensors``, ``world`` and
-    ``localiser`` where the level changes them; ``{}`` for ``ideal``)."""
+def realism_overrides(level: str, vehicle: str = "differential") -> dict[str, Any]:
+    """The nested overrides of realism ``level`` for a robot of kind ``vehicle`` (a fresh copy:
+    ``sensors``, ``world`` and ``localiser`` where the level changes them; the localiser's
+    per-vehicle part from
+    :data:`~mobrob_gym.localisation.realism.LOCALISER_VEHICLE_REALISM`; ``{}`` for
+    ``ideal``)."""
     check_choice("realism", level, REALISM_LEVELS)
     out: dict[str, Any] = {}
     sensors = SENSOR_REALISM[level]
@@ -76,9 +80,9 @@ def realism_overrides(level: str) -> dict[str, Any]:
     world = REALISM_PRESETS[_WORLD_PRESET[level]]
     if world.enabled:
         out["world"] = to_dict(world)
-    localiser = LOCALISER_REALISM[level]
+    localiser = localiser_realism(level, vehicle)
     if localiser:
-        out["localiser"] = copy.deepcopy(localiser)
+        out["localiser"] = localiser
     return out
 
 
@@ -121,7 +125,9 @@ def compose(cls: type, user: Mapping[str, Any]) -> dict[str, Any]:
     defaults = copy.deepcopy(VERSION_DEFAULTS[int(version)])
     level = user.get("realism", defaults["realism"])
     check_choice("realism", level, REALISM_LEVELS)
-    layered = merge(cls, defaults, realism_overrides(level))
+    vehicle = user.get("vehicle", {})
+    kind = vehicle.get("kind", "differential") if isinstance(vehicle, Mapping) else "differential"
+    layered = merge(cls, defaults, realism_overrides(level, kind))
     out = merge(cls, layered, user)
     out["version"] = int(version)
     out["realism"] = level

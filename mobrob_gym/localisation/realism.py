@@ -34,7 +34,7 @@ from __future__ import annotations
 import copy
 from typing import Any
 
-__all__ = ["LOCALISER_REALISM"]
+__all__ = ["LOCALISER_REALISM", "LOCALISER_VEHICLE_REALISM", "localiser_realism"]
 
 _REALISTIC: dict[str, Any] = {
     "use_gyro": True,
@@ -94,8 +94,44 @@ _HARSH = copy.deepcopy(_REALISTIC)
 _HARSH["ekf"]["sensors"].update(beacon_range_std=0.15, beacon_bearing_std=0.05)
 _HARSH["mcl"]["sensors"]["compass_std"] = 0.4  # [rad] the harsh 0.35 rad RMS + 0.05 noise
 
+# Per-vehicle parts, merged over LOCALISER_REALISM[level] (localiser_realism). The tricycles'
+# MCL gets a 6x wider distance-proportional term: their one driven wheel (the steered one)
+# measures the travel, so its radius error and its slip are not averaged with a second
+# wheel's. This project's own measurement (bench_calibration --motion, the oracle driving,
+# v1, 30 episodes per vehicle; docs/localisation_results.md, "v1 calibration, round 2"): a
+# per-episode odometry scale error of 0.96 % RMS against the differential's 0.75 %, a forward
+# residual of 1.3-1.5 % per metre against 0.8 %. The size 0.3 is tuned on the coverage of the
+# steps with a scan (0.59 -> 0.74-0.83 at seeds 0-1, RMSE 0.067-0.078 -> 0.062-0.064 m); a
+# white per-step term must be far wider than the per-episode bias it stands in for.
+_TRICYCLE_MCL = {"mcl": {"motion_noise": {"a_rel": 0.3}}}
+
+LOCALISER_VEHICLE_REALISM: dict[str, dict[str, dict[str, Any]]] = {
+    "ideal": {},
+    "realistic": {"tricycle_front": _TRICYCLE_MCL, "tricycle_rear": _TRICYCLE_MCL},
+    "harsh": {"tricycle_front": _TRICYCLE_MCL, "tricycle_rear": _TRICYCLE_MCL},
+}
+"""Per realism level and vehicle kind, localiser overrides on top of :data:`LOCALISER_REALISM`
+(a kind not listed: none); see :func:`localiser_realism`."""
+
 LOCALISER_REALISM: dict[str, dict[str, Any]] = {
     "ideal": {},
     "realistic": _REALISTIC,
     "harsh": _HARSH,
 }
+
+
+def _deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def localiser_realism(level: str, vehicle: str = "differential") -> dict[str, Any]:
+    """The localiser overrides of realism ``level`` for a robot of kind ``vehicle`` (a fresh
+    copy): :data:`LOCALISER_REALISM` with the vehicle's entry of
+    :data:`LOCALISER_VEHICLE_REALISM` merged in (``{}`` for ``ideal``, every vehicle)."""
+    return _deep_merge(LOCALISER_REALISM[level], LOCALISER_VEHICLE_REALISM[level].get(vehicle, {}))
