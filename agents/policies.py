@@ -7,7 +7,9 @@ whose observations are normalised with the VecNormalize statistics saved beside 
 ``<stem>/vecnormalize.pkl``). Either way
 ``agent.policy_for(env)`` returns an object with stable-baselines3's
 ``predict(obs, state, episode_start, deterministic) -> (action, state)``, batch-capable, after
-checking that the model was trained for this env's observation and action spaces.
+checking that the model was trained for this env's observation and action spaces. A PPO
+model trained with ``mobrob.safety_stop`` acts through the same safety stop as the
+followers (:mod:`agents.safety_filter`; the model's .zip carries the switch).
 """
 
 from __future__ import annotations
@@ -228,11 +230,15 @@ class PPOAgent(Agent):
         run_dir: Path | None = None,
         path: Path | None = None,
     ) -> None:
+        from agents.safety_filter import safety_stop_of
+
         self.model = model
         self.vecnorm = vecnorm
         self.name = name
         self.run_dir = run_dir
         self.path = path
+        # the followers' safety stop the model was trained with (agents.safety_filter)
+        self.safety = safety_stop_of(model, run_dir)
 
     @classmethod
     def load(cls, path: str | Path, device: str = "cpu", n_threads: int | None = 1) -> PPOAgent:
@@ -277,7 +283,14 @@ class PPOAgent(Agent):
 
     def policy_for(self, env: Any) -> Predictor:
         check_spaces(self.model, env, f"model {self.path or self.name}")
-        return _NormalisedPolicy(self.model, self.vecnorm)
+        policy: Predictor = _NormalisedPolicy(self.model, self.vecnorm)
+        if self.safety is not None:
+            import mobrob_gym
+            from agents.safety_filter import SafetyStopPolicy, safety_stop_for
+
+            stop = safety_stop_for(self.safety, env)
+            policy = SafetyStopPolicy(policy, stop, mobrob_gym.describe(env).layout)
+        return policy
 
 
 def load_agent(spec: str, device: str = "cpu", n_threads: int | None = 1) -> Agent:

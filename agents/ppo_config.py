@@ -89,7 +89,8 @@ ACTIVATIONS = {
 MOBROB_SECTION = "mobrob"
 #: mobrob train's own keys: in the ``mobrob:`` section, never in a zoo block.
 OWN_KEYS = ("seed", "eval_suite", "eval_freq", "eval_episodes", "checkpoint_freq",
-            "keep_checkpoints", "vec_env", "max_episode_steps", "zero_obs_fields")  # fmt: skip
+            "keep_checkpoints", "vec_env", "max_episode_steps", "zero_obs_fields",
+            "safety_stop")  # fmt: skip
 #: The zoo's keys of a block that are not PPO arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize", "env_kwargs",
             "monitor_kwargs", "env_wrapper", "vec_env_wrapper", "callback",
@@ -167,6 +168,9 @@ class PPOConfig:
     max_episode_steps: int | None = None  # a TimeLimit on top of the env's own [steps]
     # observation fields the policy sees as 0 (the belief ablation, agents.belief_ablation)
     zero_obs_fields: tuple[str, ...] | None = None
+    # the followers' safety stop on PPO's action (agents.safety_filter): true, a mapping of
+    # baselines.safety.SafetyStopParams fields, or None/false (no filter)
+    safety_stop: bool | Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.env_id, str) or not self.env_id:
@@ -189,6 +193,12 @@ class PPOConfig:
                     f"names (e.g. [loc_std, ess_fraction]), got {names!r}"
                 )
             object.__setattr__(self, "zero_obs_fields", tuple(names))
+        if self.safety_stop is not None:
+            from agents.safety_filter import safety_params
+
+            safety_params(self.safety_stop, f"{where}: mobrob.safety_stop")  # validates
+            if isinstance(self.safety_stop, Mapping):
+                object.__setattr__(self, "safety_stop", dict(self.safety_stop))
         if self.eval_episodes is not None:
             _check_int(f"{where}: mobrob.eval_episodes", self.eval_episodes, 1)
         if self.max_episode_steps is not None:
@@ -270,11 +280,23 @@ class PPOConfig:
             for n, _ in specs
         )  # fmt: skip
 
+    def safety_params(self) -> Any:
+        """The ``mobrob.safety_stop`` as :class:`baselines.safety.SafetyStopParams` (None:
+        no filter)."""
+        from agents.safety_filter import safety_params
+
+        return safety_params(self.safety_stop, f"{self.env_id}: mobrob.safety_stop")
+
     def env_wrappers(self) -> EnvWrappers | None:
-        """The ``env_wrapper`` entries as one picklable callable (None: none)."""
+        """The ``env_wrapper`` entries as one picklable callable (None: none), after the
+        safety stop's wrapper (innermost) when ``mobrob.safety_stop`` is on."""
         import gymnasium as gym
 
         specs = wrapper_specs(self.env_wrapper, f"{self.env_id}: env_wrapper")
+        params = self.safety_params()
+        if params is not None:
+            specs = [("agents.safety_filter.SafetyStopWrapper", dataclasses.asdict(params)),
+                     *specs]  # fmt: skip
         for name, _ in specs:
             import_class(name, gym.Wrapper, f"{self.env_id}: env_wrapper")
         return EnvWrappers(tuple(specs)) if specs else None

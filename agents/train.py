@@ -175,6 +175,15 @@ def _build_env(config: PPOConfig, seed: int) -> VecEnv:
     return venv
 
 
+def _carry_safety_stop(model: PPO, config: PPOConfig) -> None:
+    """Put ``mobrob.safety_stop`` on the model, so every .zip it saves carries it and every
+    evaluation of it (the validation here, ``mobrob eval``, ...) applies the same filter
+    (:mod:`agents.safety_filter`)."""
+    from agents.safety_filter import MODEL_ATTR
+
+    setattr(model, MODEL_ATTR, config.safety_stop if config.safety_params() else None)
+
+
 def _learn(
     model: PPO,
     config: PPOConfig,
@@ -302,6 +311,7 @@ def train(
     except BaseException:
         venv.close()
         raise
+    _carry_safety_stop(model, config)
     if run_dir.exists() and overwrite:
         import shutil
 
@@ -418,4 +428,5 @@ def resume(
         venv.close()
         raise
     model.verbose = verbose
+    _carry_safety_stop(model, config)
     return _learn(model, config, run_dir, steps, progress_bar, verbose, callbacks)

@@ -42,6 +42,10 @@ mobrob:
   eval_episodes: 2               # per validation cell
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
+  # the followers' safety stop (baselines/safety.py, agents/safety_filter.py) on PPO's action,
+  # in training and in every evaluation of the model (its .zip carries the switch); true:
+  # the followers' defaults, or a mapping of SafetyStopParams fields
+  safety_stop: true
   # the belief ablation (agents/belief_ablation.py): uncomment to train the same policy with
   # the localiser's belief zeroed in its observation
   # zero_obs_fields: [loc_std, ess_fraction]
