@@ -288,15 +288,10 @@ class PPOConfig:
         return safety_params(self.safety_stop, f"{self.env_id}: mobrob.safety_stop")
 
     def env_wrappers(self) -> EnvWrappers | None:
-        """The ``env_wrapper`` entries as one picklable callable (None: none), after the
-        safety stop's wrapper (innermost) when ``mobrob.safety_stop`` is on."""
+        """The ``env_wrapper`` entries as one picklable callable (None: none)."""
         import gymnasium as gym
 
         specs = wrapper_specs(self.env_wrapper, f"{self.env_id}: env_wrapper")
-        params = self.safety_params()
-        if params is not None:
-            specs = [("agents.safety_filter.SafetyStopWrapper", dataclasses.asdict(params)),
-                     *specs]  # fmt: skip
         for name, _ in specs:
             import_class(name, gym.Wrapper, f"{self.env_id}: env_wrapper")
         return EnvWrappers(tuple(specs)) if specs else None

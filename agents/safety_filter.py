@@ -5,9 +5,11 @@ scan shows something in the way of the commanded arc, the speed command is scale
 standstill ``stop_distance`` [m] before it (the turn command is kept). This module puts the
 same stop, with the same parameters, between a PPO policy and the env:
 
-- **Training** (:class:`SafetyStopWrapper`, an env wrapper that :func:`agents.train.train`
-  puts innermost, around the Monitor-wrapped env): the action PPO samples (clipped to the
-  action space by SB3) is filtered with the observation it was computed from, so the
+- **Training** (:class:`SafetyStopVecEnv`, which :func:`agents.train.train` puts directly
+  on the raw training envs, under VecNormalize): the actions PPO samples (clipped to the
+  action space by SB3) are filtered with the observations they were computed from, in one
+  batched call for all envs (per env, the stop's numpy work would cost about as much as
+  a tenth of an env step), so the
   policy learns with the stop as part of the world (its reward, its collisions and its
   stalls are those of the filtered action; PPO's log-probabilities stay those of the
   sampled action, which is what the policy gradient needs).
@@ -35,16 +37,18 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from agents.errors import UsageError
 from baselines.safety import SafetyStop, SafetyStopParams
 
 __all__ = [
     "SafetyStopPolicy",
-    "SafetyStopWrapper",
+    "SafetyStopVecEnv",
     "safety_params",
     "safety_stop_for",
     "safety_stop_of",
+    "wrap_training_envs",
 ]
 
 #: the attribute of the PPO object that carries the config value into every saved .zip
@@ -90,51 +94,71 @@ def safety_stop_for(params: SafetyStopParams, env: Any) -> SafetyStop:
     return SafetyStop(params, description.vehicle, description.layout)
 
 
-def _decoded(stop_layout: Any, obs: Any) -> tuple[dict[str, np.ndarray], bool]:
+def wrap_training_envs(venv: Any, params: SafetyStopParams, env_id: str, env_kwargs: Any) -> Any:
+    """``venv`` (the raw training envs of ``env_id`` with ``env_kwargs``) behind
+    :class:`SafetyStopVecEnv` with ``params``."""
+    import mobrob_gym
+    from agents.vec import module_env_id
+
+    env = gym.make(module_env_id(env_id), disable_env_checker=True, **dict(env_kwargs))
+    try:
+        layout = mobrob_gym.describe(env).layout
+        return SafetyStopVecEnv(venv, safety_stop_for(params, env), layout)
+    finally:
+        env.close()
+
+
+def _scan_fields(layout: Any, obs: Any) -> tuple[dict[str, np.ndarray], bool]:
+    """``{"scan": ranges (n, B) [m]}`` of raw observations (one or a batch), and whether it
+    was one: the only field the stop reads, decoded as ``layout.decode`` does (NaN: 0)."""
     flat = np.asarray(obs, dtype=np.float64)
     single = flat.ndim == 1
     if single:
         flat = flat[None, :]
-    flat = np.where(np.isnan(flat), 0.0, flat)
-    return stop_layout.decode(flat), single
+    f = layout.fields["scan"]
+    scan = flat[:, f.start : f.stop] * layout.scale[f.start : f.stop]
+    return {"scan": np.where(np.isnan(scan), 0.0, scan)}, single
 
 
-class SafetyStopWrapper(gym.Wrapper):
-    """Training side: the env's action passes the followers' safety stop (module docstring).
+class SafetyStopVecEnv(VecEnvWrapper):
+    """Training side: every env's action passes the followers' safety stop (module docstring).
+
+    A VecEnv wrapper on the raw envs (under VecNormalize): it keeps the batch of observations
+    it last returned (after an auto-reset, the new episode's first one: the observation the
+    policy acts on next) and filters the batch of actions in one call, as the followers do.
 
     Args:
-        env: a mobrob_gym env (``mobrob_gym.describe`` must know it).
-        **params: :class:`baselines.safety.SafetyStopParams` fields (the config's mapping;
-            none: the defaults).
+        venv: the mobrob_gym envs (all of one env id and config).
+        stop: the :class:`SafetyStop` for them (:func:`safety_stop_for`).
+        layout: their ``ObservationLayout``.
     """
 
-    def __init__(self, env: gym.Env, **params: Any) -> None:
-        super().__init__(env)
-        import mobrob_gym
+    def __init__(self, venv: Any, stop: SafetyStop, layout: Any) -> None:
+        super().__init__(venv)
+        self.stop = stop
+        self.layout = layout
+        self._obs: np.ndarray | None = None
 
-        self.params = safety_params(dict(params) or True, "SafetyStopWrapper")
-        self.layout = mobrob_gym.describe(env).layout
-        self.stop = safety_stop_for(self.params, env) if self.params is not None else None
-        self._obs: Any = None
+    def reset(self) -> Any:
+        obs = self.venv.reset()
+        self._obs = np.asarray(obs)
+        return obs
 
-    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        obs, info = self.env.reset(**kwargs)
-        self._obs = obs
-        return obs, info
-
-    def filter(self, action: Any) -> np.ndarray:
-        """``action`` after the stop, given the last observation (float32, the env's shape)."""
-        act = np.asarray(action, dtype=np.float64).reshape(1, -1)
-        if self.stop is None or not self.stop.active or self._obs is None:
-            return act[0].astype(np.float32)
-        fields, _ = _decoded(self.layout, self._obs)
+    def filter(self, actions: Any) -> np.ndarray:
+        """``actions (n, 2)`` after the stop, given the last observations (float32)."""
+        act = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
         act = np.minimum(np.maximum(act, -1.0), 1.0)
-        return self.stop.apply(fields, act)[0].astype(np.float32)
+        if not self.stop.active or self._obs is None:
+            return act.astype(np.float32)
+        return self.stop.apply(_scan_fields(self.layout, self._obs)[0], act).astype(np.float32)
 
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        obs, reward, terminated, truncated, info = self.env.step(self.filter(action))
-        self._obs = obs
-        return obs, reward, terminated, truncated, info
+    def step_async(self, actions: np.ndarray) -> None:
+        self.venv.step_async(self.filter(actions))
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self._obs = np.asarray(obs)
+        return obs, rewards, dones, infos
 
 
 class SafetyStopPolicy:
@@ -163,7 +187,7 @@ class SafetyStopPolicy:
         )
         if not self.stop.active:
             return actions, state
-        fields, single = _decoded(self.layout, observation)
+        fields, single = _scan_fields(self.layout, observation)
         act = np.asarray(actions, dtype=np.float64).reshape(-1, 2)
         act = np.minimum(np.maximum(act, -1.0), 1.0)
         out = self.stop.apply(fields, act).astype(np.float32)

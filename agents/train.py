@@ -154,8 +154,9 @@ def _logger(run_dir: Path, verbose: int) -> Logger:
 
 
 def _build_env(config: PPOConfig, seed: int) -> VecEnv:
-    """The training envs with the zoo's wrappers: ``env_wrapper`` (outside the Monitor),
-    ``vec_env_wrapper``, then ``frame_stack`` (VecNormalize goes on top of them)."""
+    """The training envs with the zoo's wrappers: ``env_wrapper`` (outside the Monitor), the
+    safety stop (``mobrob.safety_stop``, :mod:`agents.safety_filter`), ``vec_env_wrapper``,
+    then ``frame_stack`` (VecNormalize goes on top of them)."""
     venv = make_vec_env(
         config.env_id,
         config.n_envs,
@@ -166,6 +167,11 @@ def _build_env(config: PPOConfig, seed: int) -> VecEnv:
         wrapper=config.env_wrappers(),
         monitor_kwargs=config.monitor_kwargs,
     )
+    safety = config.safety_params()
+    if safety is not None:  # on the raw envs: the followers' safety stop on PPO's action
+        from agents.safety_filter import wrap_training_envs
+
+        venv = wrap_training_envs(venv, safety, config.env_id, config.env_kwargs)
     for cls, kwargs in config.vec_env_wrappers():
         venv = cls(venv, **kwargs)
     if config.frame_stack is not None:

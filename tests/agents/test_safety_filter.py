@@ -14,9 +14,10 @@ from agents.errors import UsageError
 from agents.ppo_config import load_ppo_config
 from agents.safety_filter import (
     SafetyStopPolicy,
-    SafetyStopWrapper,
+    SafetyStopVecEnv,
     safety_params,
     safety_stop_for,
+    wrap_training_envs,
 )
 from agents.suite import repo_root
 from baselines.safety import SafetyStopParams
@@ -82,28 +83,40 @@ def test_filter_scales_the_speed_for_a_return_ahead(vehicle: str) -> None:
     back = SafetyStopPolicy(_Constant([-0.5, 0.0]), stop, mobrob_gym.describe(env).layout)
     action, _ = back.predict(_with_obstacle(env, obs, front + 0.1)[None], deterministic=True)
     assert action.shape == (1, 2) and action[0, 0] == pytest.approx(-0.5)
-    # the training wrapper filters the same way, from the observation it last returned
-    wrapped = SafetyStopWrapper(gym.make(mobrob_gym.V1_VEHICLE_ENV_IDS[vehicle]))
-    wrapped.reset(seed=0)
-    wrapped._obs = _with_obstacle(env, obs, front + 0.5)
-    assert wrapped.filter(np.array([0.8, 0.0]))[0] == pytest.approx(speeds[0.5], rel=1e-5)
-    wrapped._obs = _with_obstacle(env, obs, None)
-    assert wrapped.filter(np.array([0.8, 0.0]))[0] == pytest.approx(0.8)
-    wrapped.close()
+    # the training envs' wrapper filters the same way, from the observations it last returned
+    venv = _vec(vehicle)
+    venv.reset()
+    venv._obs = np.stack([_with_obstacle(env, obs, front + 0.5), _with_obstacle(env, obs, None)])
+    filtered = venv.filter(np.array([[0.8, 0.0], [0.8, 0.2]]))
+    assert filtered[0, 0] == pytest.approx(speeds[0.5], rel=1e-5)
+    assert filtered[1].tolist() == pytest.approx([0.8, 0.2])
+    venv.close()
     env.close()
 
 
-def test_wrapper_steps_the_env_with_the_filtered_action() -> None:
-    """The env receives the filtered command: its observed previous action says so."""
-    env_id = mobrob_gym.V1_VEHICLE_ENV_IDS["differential"]
-    env = SafetyStopWrapper(gym.make(env_id))
-    obs, _ = env.reset(seed=3)
-    layout = mobrob_gym.describe(env).layout
-    env._obs = _with_obstacle(env, obs, env.stop.front + 0.05)
-    obs, *_ = env.step(np.array([1.0, 0.3], dtype=np.float32))
+def _vec(vehicle: str, n: int = 2) -> SafetyStopVecEnv:
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    env_id = mobrob_gym.V1_VEHICLE_ENV_IDS[vehicle]
+    venv = DummyVecEnv([lambda: gym.make(env_id)] * n)
+    return wrap_training_envs(venv, SafetyStopParams(), env_id, {})
+
+
+def test_wrapper_steps_the_envs_with_the_filtered_action() -> None:
+    """The envs receive the filtered command: their observed previous action says so."""
+    venv = _vec("differential")
+    venv.seed(3)
+    obs = venv.reset()
+    layout = venv.layout
+    env = venv.venv.envs[0]
+    blocked = _with_obstacle(env, obs[0], venv.stop.front + 0.05)
+    venv._obs = np.stack([blocked, _with_obstacle(env, obs[1], None)])
+    obs, *_ = venv.step(np.array([[1.0, 0.3], [0.6, -0.2]], dtype=np.float32))
     prev = layout.decode(obs)["prev_action"]
-    assert prev[0] == pytest.approx(0.0) and prev[1] == pytest.approx(0.3, abs=1e-6)
-    env.close()
+    assert prev[0, 0] == pytest.approx(0.0) and prev[0, 1] == pytest.approx(0.3, abs=1e-6)
+    assert prev[1].tolist() == pytest.approx([0.6, -0.2], abs=1e-6)  # nothing ahead
+    assert np.array_equal(venv._obs, obs)  # the next actions are filtered on these
+    venv.close()
 
 
 def test_safety_stop_config_forms_and_errors() -> None:
@@ -124,14 +137,15 @@ def test_safety_stop_config_forms_and_errors() -> None:
 
 @pytest.mark.parametrize("vehicle", sorted(V1))
 def test_v1_configs_train_with_the_safety_stop(vehicle: str) -> None:
-    cfg = load_ppo_config(V1[vehicle])
+    from agents.train import _build_env
+
+    cfg = load_ppo_config(V1[vehicle]).replace(n_envs=1)
     assert cfg.safety_params() == SafetyStopParams()  # the followers' own defaults
-    env = cfg.env_wrappers()(gym.make(cfg.env_id))
-    layers = []
-    while isinstance(env, gym.Wrapper):
-        layers.append(type(env).__name__)
-        env = env.env
-    assert layers.index("TrainingTrackMix") < layers.index("SafetyStopWrapper")  # innermost
+    venv = _build_env(cfg, 0)
+    assert isinstance(venv, SafetyStopVecEnv) and venv.stop.active
+    assert venv.stop.steered == (vehicle != "differential")
+    venv.close()
+    assert not isinstance(_build_env(cfg.replace(safety_stop=None), 0), SafetyStopVecEnv)
 
 
 def test_tiny_training_with_the_stop_is_evaluated_with_it(tmp_path) -> None:
