@@ -9,6 +9,9 @@ need them, so ``mobrob --help`` is instant):
   :mod:`agents.episode_terms` logs the reward terms and the localisation error;
 - :mod:`agents.suite`: benchmark suites (``configs/benchmark/``): cells and seeds;
 - :mod:`agents.policies`: ``load_agent("pid" | "runs/x/model.zip")``;
+- :mod:`agents.safety_filter`: the followers' safety stop on PPO's action
+  (``mobrob.safety_stop``), in training and evaluation; :mod:`agents.action_init`: a new
+  policy's mean action (the ``ActionMeanInit`` callback);
 - :mod:`agents.evaluate`: ``evaluate(agent, suite)`` -> per-episode records and metrics;
 - :mod:`agents.compare`, :mod:`agents.report`, :mod:`agents.video`: leaderboard, plots, GIF/MP4;
 - :mod:`agents.sweep` (sweep files), :mod:`agents.ray_sweep` (Ray Tune trials),

@@ -29,6 +29,15 @@ mobrob_gym/PathFollowTricycleRear-v1:
   normalize: "dict(norm_obs=True, norm_reward=True, clip_obs=10.0)"
   env_kwargs:
     localiser: mcl
+    # training only (the benchmark keeps v1's 10 s): a standstill or a rocking policy is
+    # 'lost' after 4 s without 0.1 m of progress, so creeping costs its -20 sooner
+    # (docs/agents_v1.md, "The tricycles")
+    episode: {stall_time: 4.0}
+  # start the policy driving forwards at half the top speed instead of SB3's mean 0 (speed 0
+  # +- 0.6, half of it reverse), which it leaves by rocking on the spot (agents/action_init.py)
+  callback:
+    - agents.action_init.ActionMeanInit:
+        bias: [0.5, 0.0]         # [-] mean (speed, turn) command of the new policy
   env_wrapper:
     - agents.train_tracks.TrainingTrackMix:
         weights: {smooth: 1.0, tight: 1.0, corners: 1.0, figure_eight: 1.0}
