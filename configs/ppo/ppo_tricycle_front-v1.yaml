@@ -29,6 +29,15 @@ mobrob_gym/PathFollowTricycleFront-v1:
   normalize: "dict(norm_obs=True, norm_reward=True, clip_obs=10.0)"
   env_kwargs:
     localiser: mcl
+    # training only (the benchmark keeps v1's 10 s): a standstill or a rocking policy is
+    # 'lost' after 4 s without 0.1 m of progress, so creeping costs its -20 sooner
+    # (docs/agents_v1.md, "The tricycles")
+    episode: {stall_time: 4.0}
+  # start the policy driving forwards at half the top speed instead of SB3's mean 0 (speed 0
+  # +- 0.6, half of it reverse), which it leaves by rocking on the spot (agents/action_init.py)
+  callback:
+    - agents.action_init.ActionMeanInit:
+        bias: [0.5, 0.0]         # [-] mean (speed, turn) command of the new policy
   env_wrapper:
     - agents.train_tracks.TrainingTrackMix:
         weights: {smooth: 1.0, tight: 1.0, corners: 1.0, figure_eight: 1.0}
@@ -42,6 +51,10 @@ mobrob:
   eval_episodes: 2               # per validation cell
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
+  # the followers' safety stop (baselines/safety.py, agents/safety_filter.py) on PPO's action,
+  # in training and in every evaluation of the model (its .zip carries the switch); true:
+  # the followers' defaults, or a mapping of SafetyStopParams fields
+  safety_stop: true
   # the belief ablation (agents/belief_ablation.py): uncomment to train the same policy with
   # the localiser's belief zeroed in its observation
   # zero_obs_fields: [loc_std, ess_fraction]

@@ -1,0 +1,208 @@
+"""PPO with the followers' safety stop: ``mobrob: {safety_stop: true}`` in a PPO config.
+
+The classical followers end every step in :class:`baselines.safety.SafetyStop`: while the
+scan shows something in the way of the commanded arc, the speed command is scaled down to a
+standstill ``stop_distance`` [m] before it (the turn command is kept). This module puts the
+same stop, with the same parameters, between a PPO policy and the env:
+
+- **Training** (:class:`SafetyStopVecEnv`, which :func:`agents.train.train` puts directly
+  on the raw training envs, under VecNormalize): the actions PPO samples (clipped to the
+  action space by SB3) are filtered with the observations they were computed from, in one
+  batched call for all envs (per env, the stop's numpy work would cost about as much as
+  a tenth of an env step), so the
+  policy learns with the stop as part of the world (its reward, its collisions and its
+  stalls are those of the filtered action; PPO's log-probabilities stay those of the
+  sampled action, which is what the policy gradient needs).
+- **Evaluation** (:class:`SafetyStopPolicy`, around a PPO agent's predictor): the
+  deterministic action passes the same stop before it goes to the env. The switch is
+  carried by the model itself: training stores the parameters on the PPO object
+  (``model.mobrob_safety_stop``, which stable-baselines3 saves into every ``.zip``:
+  ``model.zip``, ``best_model.zip``, the checkpoints) and :class:`agents.policies.PPOAgent`
+  reads it back (else from the run's ``config.yaml``), so ``mobrob eval``, ``mobrob
+  compare``, the leaderboard, the videos and the training's own validation run a model with
+  the filter it was trained with, without a flag, and cannot drop it by mistake.
+
+Config forms (the ``mobrob:`` section): ``safety_stop: true`` (the followers' defaults,
+:class:`baselines.safety.SafetyStopParams`), ``safety_stop: {stop_distance: 0.25, ...}``
+(those defaults with some fields changed), ``false`` or absent (no filter). Without a
+``scan`` field in the observation (the v0 layouts) the stop does nothing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env import VecEnvWrapper
+
+from agents.errors import UsageError
+from baselines.safety import SafetyStop, SafetyStopParams
+
+__all__ = [
+    "SafetyStopPolicy",
+    "SafetyStopVecEnv",
+    "safety_params",
+    "safety_stop_for",
+    "safety_stop_of",
+    "wrap_training_envs",
+]
+
+#: the attribute of the PPO object that carries the config value into every saved .zip
+MODEL_ATTR = "mobrob_safety_stop"
+
+
+def safety_params(value: Any, where: str = "mobrob.safety_stop") -> SafetyStopParams | None:
+    """The :class:`SafetyStopParams` of a config value (None: no filter).
+
+    ``True`` gives the followers' defaults, a mapping those defaults with its fields changed,
+    ``False``/None no filter; anything else raises :class:`UsageError` naming the key.
+    """
+    if value is None or value is False:
+        return None
+    if value is True:
+        return SafetyStopParams()
+    if not isinstance(value, Mapping):
+        raise UsageError(
+            f"{where} must be true, false or a mapping of SafetyStopParams fields "
+            f"(e.g. {{stop_distance: 0.25}}), got {value!r}"
+        )
+    names = [f.name for f in dataclasses.fields(SafetyStopParams)]
+    for key in value:
+        if key not in names:
+            from mobrob_gym.config import closest_key_hint
+
+            raise UsageError(
+                f"{where}: unknown key {key!r} (fields: {', '.join(names)})"
+                + closest_key_hint(str(key), names)
+            )
+    try:
+        params = SafetyStopParams(**dict(value))
+    except ValueError as exc:
+        raise UsageError(f"{where}: {exc}") from None
+    return params if params.enabled else None
+
+
+def safety_stop_for(params: SafetyStopParams, env: Any) -> SafetyStop:
+    """The :class:`SafetyStop` of ``params`` for ``env``'s vehicle and observation layout."""
+    import mobrob_gym
+
+    description = mobrob_gym.describe(env)
+    return SafetyStop(params, description.vehicle, description.layout)
+
+
+def wrap_training_envs(venv: Any, params: SafetyStopParams, env_id: str, env_kwargs: Any) -> Any:
+    """``venv`` (the raw training envs of ``env_id`` with ``env_kwargs``) behind
+    :class:`SafetyStopVecEnv` with ``params``."""
+    import mobrob_gym
+    from agents.vec import module_env_id
+
+    env = gym.make(module_env_id(env_id), disable_env_checker=True, **dict(env_kwargs))
+    try:
+        layout = mobrob_gym.describe(env).layout
+        return SafetyStopVecEnv(venv, safety_stop_for(params, env), layout)
+    finally:
+        env.close()
+
+
+def _scan_fields(layout: Any, obs: Any) -> tuple[dict[str, np.ndarray], bool]:
+    """``{"scan": ranges (n, B) [m]}`` of raw observations (one or a batch), and whether it
+    was one: the only field the stop reads, decoded as ``layout.decode`` does (NaN: 0)."""
+    flat = np.asarray(obs, dtype=np.float64)
+    single = flat.ndim == 1
+    if single:
+        flat = flat[None, :]
+    f = layout.fields["scan"]
+    scan = flat[:, f.start : f.stop] * layout.scale[f.start : f.stop]
+    return {"scan": np.where(np.isnan(scan), 0.0, scan)}, single
+
+
+class SafetyStopVecEnv(VecEnvWrapper):
+    """Training side: every env's action passes the followers' safety stop (module docstring).
+
+    A VecEnv wrapper on the raw envs (under VecNormalize): it keeps the batch of observations
+    it last returned (after an auto-reset, the new episode's first one: the observation the
+    policy acts on next) and filters the batch of actions in one call, as the followers do.
+
+    Args:
+        venv: the mobrob_gym envs (all of one env id and config).
+        stop: the :class:`SafetyStop` for them (:func:`safety_stop_for`).
+        layout: their ``ObservationLayout``.
+    """
+
+    def __init__(self, venv: Any, stop: SafetyStop, layout: Any) -> None:
+        super().__init__(venv)
+        self.stop = stop
+        self.layout = layout
+        self._obs: np.ndarray | None = None
+
+    def reset(self) -> Any:
+        obs = self.venv.reset()
+        self._obs = np.asarray(obs)
+        return obs
+
+    def filter(self, actions: Any) -> np.ndarray:
+        """``actions (n, 2)`` after the stop, given the last observations (float32)."""
+        act = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        act = np.minimum(np.maximum(act, -1.0), 1.0)
+        if not self.stop.active or self._obs is None:
+            return act.astype(np.float32)
+        return self.stop.apply(_scan_fields(self.layout, self._obs)[0], act).astype(np.float32)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self.venv.step_async(self.filter(actions))
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self._obs = np.asarray(obs)
+        return obs, rewards, dones, infos
+
+
+class SafetyStopPolicy:
+    """Evaluation side: ``inner.predict``'s actions passed through the safety stop.
+
+    Args:
+        inner: a predictor (SB3's ``predict`` signature) on the raw observations.
+        stop: the :class:`SafetyStop` for the env.
+        layout: the env's ``ObservationLayout`` (decodes the raw observation).
+    """
+
+    def __init__(self, inner: Any, stop: SafetyStop, layout: Any) -> None:
+        self.inner = inner
+        self.stop = stop
+        self.layout = layout
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, Any]:
+        actions, state = self.inner.predict(
+            observation, state=state, episode_start=episode_start, deterministic=deterministic
+        )
+        if not self.stop.active:
+            return actions, state
+        fields, single = _scan_fields(self.layout, observation)
+        act = np.asarray(actions, dtype=np.float64).reshape(-1, 2)
+        act = np.minimum(np.maximum(act, -1.0), 1.0)
+        out = self.stop.apply(fields, act).astype(np.float32)
+        return (out[0] if single else out), state
+
+
+def safety_stop_of(model: Any, run_dir: Path | None = None) -> SafetyStopParams | None:
+    """The safety stop a PPO model was trained with: ``model.mobrob_safety_stop`` (saved in
+    its .zip), else ``mobrob.safety_stop`` of ``run_dir/config.yaml``, else None."""
+    if MODEL_ATTR in getattr(model, "__dict__", {}):
+        return safety_params(getattr(model, MODEL_ATTR), f"{MODEL_ATTR} of the model")
+    if run_dir is not None and (Path(run_dir) / "config.yaml").is_file():
+        from mobrob_gym.config import load_yaml
+
+        section = load_yaml(Path(run_dir) / "config.yaml").get("mobrob") or {}
+        if isinstance(section, Mapping):
+            return safety_params(section.get("safety_stop"), f"{run_dir}/config.yaml")
+    return None
