@@ -211,6 +211,10 @@ class MclConfig:
     resample_threshold: float = 0.5  # [-] resample when ESS / N falls below this
     # one update may not drop ESS / N below this: its log-likelihood is tempered (x beta <= 1)
     min_ess_fraction: float = 0.1  # [-] 0: never temper
+    # resample (and inject) only on a step with a measurement term, as AMCL does in its laser
+    # callback; off: resample whenever due, scan or not (a step between scans then reports
+    # injected, still unweighted particles in its covariance)
+    resample_with_measurement: bool = False
     # augmented MCL (recovery from kidnapping); alpha_slow << alpha_fast
     augmented: bool = True
     alpha_slow: float = 0.001  # [-] rate of the long-term average of the measurement likelihood
@@ -248,6 +252,10 @@ class MclConfig:
             )
         check_nonneg("free_space_clearance", self.free_space_clearance, "m")
         check_int("n_global", self.n_global, 0)
+        if not isinstance(self.resample_with_measurement, bool):
+            raise ValueError(
+                f"resample_with_measurement must be a bool, got {self.resample_with_measurement!r}"
+            )
         check_int("injection_pool", self.injection_pool, 1)
         check_int("slot_pool", self.slot_pool, 0)
         check_int("n_min", self.n_min, 1)

@@ -199,6 +199,7 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         self._estimate: Estimate | None = None
         self._degenerate = False
         self.n_resamples = 0
+        self._holding = False  # step() holds resampling on a step without a measurement
         self.last_injected = 0
         self.total_injected = 0
         self.last_temper = 1.0
@@ -403,8 +404,10 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         self._require()
         cfg = self.config
         n = self._p.shape[0]
-        n_inject = int(self.injection_probability() * n + 0.5)
         self.last_injected = 0
+        if self._holding:  # step() without a measurement (resample_with_measurement)
+            return False
+        n_inject = int(self.injection_probability() * n + 0.5)
         if self._ess >= cfg.resample_threshold * n and n_inject == 0:
             return False
         if cfg.kld:

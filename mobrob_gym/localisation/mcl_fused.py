@@ -247,6 +247,17 @@ class FusedStep:
     _motion_tables_kept: tuple | None = None
 
     def step(self: Any, increments: np.ndarray, readings: Any) -> Estimate:
+        """One control step: :meth:`_step`, holding resampling and injection on a step
+        without a measurement term when ``resample_with_measurement`` is on (AMCL resamples
+        in its laser callback: injected particles are weighted by the next scan before any
+        estimate counts them)."""
+        self._holding = self.config.resample_with_measurement and not self._has_terms(readings)
+        try:
+            return self._step(increments, readings)
+        finally:
+            self._holding = False
+
+    def _step(self: Any, increments: np.ndarray, readings: Any) -> Estimate:
         """:meth:`predict`, :meth:`update`, :meth:`estimate` in one compiled pass
         (:mod:`~mobrob_gym.localisation.mcl_fused`: the same random draws in the same order,
         the same results to rounding) when the filter allows it: a stock odometry model, the
@@ -307,8 +318,10 @@ class FusedStep:
         """``resample_if_due``'s decision and draws, for a compiled step to carry out:
         ``(resample, u0, index, rows, n_inject)`` (the systematic offset, the replaced
         particles' indexes and their injected poses; none without a resampling)."""
-        n_inject = int(self.injection_probability() * n + 0.5)
         self.last_injected = 0
+        if self._holding:  # a step without a measurement (resample_with_measurement)
+            return False, 0.0, _NO_INDEX, _NO_ROWS, 0
+        n_inject = int(self.injection_probability() * n + 0.5)
         resample = not (self._ess >= self.config.resample_threshold * n and n_inject == 0)
         u0, index, rows = 0.0, _NO_INDEX, _NO_ROWS
         if resample:

@@ -76,6 +76,10 @@ _REALISTIC: dict[str, Any] = {
         # most v1 steps, ~25 of 300 particles, so a 64-pose pool refilled every other step)
         "injection_pool": 1024,
         "slot_pool": 4096,
+        # resample and inject only with a scan (AMCL's laser callback): else a step between
+        # scans reports injected, unweighted particles in its covariance (the coverage of all
+        # steps read 0.95 while the steps with a scan covered 0.59-0.76)
+        "resample_with_measurement": True,
         # compass_std: the realistic compass's 0.2 rad RMS disturbance plus its 0.03 rad noise
         "sensors": {"use_compass": False, "compass_std": 0.25, "use_beacons": False},
         # beam_exponent: the 16 beams' errors are not independent in the v1 world (a wall
@@ -88,13 +92,19 @@ _REALISTIC: dict[str, Any] = {
         # coverage pooled over all steps, which unweighted injected particles inflate on the
         # steps without a scan; on the steps with a scan the preset covers 0.59-0.76 on the
         # four v1 vehicles (docs/localisation_results.md, "v1 calibration, round 2": MCL's
-        # injection needs fixing before this model can be calibrated on the honest figure)
+        # injection needed fixing before this model could be calibrated on the honest figure).
+        # With resampling only on scan steps (bench_calibration --seeds 3, 9 episodes each;
+        # the Ackermann car and the tricycles with their a_rel below): 0.6 covered 0.75-0.89;
+        # 0.4 (about 6 independent beams' worth) 0.90 (differential, Ackermann), 0.97 / 0.91
+        # (tricycles front / rear) at RMSE 0.051-0.065 m; 0.3 0.91-0.98. Lower is also slower
+        # to localise globally on rooms (bench_localisation --v1, 20 seeds: 85 / 60 / 45 % at
+        # 0.6 / 0.4 / 0.3; kidnap recovery 90 / 90 / 70 %)
         "scan": {
             "z_hit": 0.5,
             "z_rand": 0.5,
             "sigma_hit": 0.2,
             "beam_skip": True,
-            "beam_exponent": 0.6,
+            "beam_exponent": 0.4,
         },
     },
 }
@@ -113,11 +123,14 @@ _HARSH["mcl"]["sensors"]["compass_std"] = 0.4  # [rad] the harsh 0.35 rad RMS + 
 # steps with a scan (0.59 -> 0.74-0.83 at seeds 0-1, RMSE 0.067-0.078 -> 0.062-0.064 m); a
 # white per-step term must be far wider than the per-episode bias it stands in for.
 _TRICYCLE_MCL = {"mcl": {"motion_noise": {"a_rel": 0.3}}}
+# The Ackermann car: the same 0.3, tuned on the coverage alone (0.86 at a_rel 0.05, 0.88 at
+# 0.15, 0.91 at 0.3; bench_calibration --seeds 3, resampling with a scan, beam_exponent 0.3):
+# its rear wheels' mean over-reads the travel in the tight turns the car drives.
 
 LOCALISER_VEHICLE_REALISM: dict[str, dict[str, dict[str, Any]]] = {
     "ideal": {},
-    "realistic": {"tricycle_front": _TRICYCLE_MCL, "tricycle_rear": _TRICYCLE_MCL},
-    "harsh": {"tricycle_front": _TRICYCLE_MCL, "tricycle_rear": _TRICYCLE_MCL},
+    "realistic": {k: _TRICYCLE_MCL for k in ("tricycle_front", "tricycle_rear", "ackermann")},
+    "harsh": {k: _TRICYCLE_MCL for k in ("tricycle_front", "tricycle_rear", "ackermann")},
 }
 """Per realism level and vehicle kind, localiser overrides on top of :data:`LOCALISER_REALISM`
 (a kind not listed: none); see :func:`localiser_realism`."""

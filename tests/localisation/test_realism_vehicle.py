@@ -31,11 +31,11 @@ def test_ideal_and_v0_have_no_per_vehicle_part(kind):
 
 @pytest.mark.parametrize("kind", VEHICLE_KINDS)
 def test_v1_mcl_motion_noise_per_vehicle(kind):
-    """The tricycles' MCL gets the wider distance term; every other field, and every other
-    vehicle, keeps the level's shared values."""
+    """The tricycles' and the Ackermann car's MCL get the wider distance term; every other
+    field, and the differential, keep the level's shared values."""
     noise = make_env_config(version=1, vehicle=kind).localiser.mcl.motion_noise
     shared = LOCALISER_REALISM["realistic"]["mcl"]["motion_noise"]
-    want_rel = 0.3 if kind in TRICYCLES else shared["a_rel"]
+    want_rel = 0.3 if kind in (*TRICYCLES, "ackermann") else shared["a_rel"]
     assert noise.a_rel == want_rel
     assert (noise.a_abs, noise.gyro_abs, noise.gyro_rel) == (
         shared["a_abs"], shared["gyro_abs"], shared["gyro_rel"])  # fmt: skip
