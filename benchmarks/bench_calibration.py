@@ -52,7 +52,6 @@ presets do not do it themselves (the v0 ids)::
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import math
 import time
@@ -65,7 +64,7 @@ import numpy as np
 import mobrob_gym  # noqa: F401  (registers the ids)
 from baselines import make_controller
 from mobrob_gym.angles import wrap_angle
-from mobrob_gym.localisation.realism import LOCALISER_REALISM, localiser_realism
+from mobrob_gym.localisation.realism import LOCALISER_REALISM, deep_merge, localiser_realism
 from mobrob_gym.sensors.realism import SENSOR_REALISM
 
 LOSS_THRESHOLD = 0.5  # [m] an error above this is a loss of localisation
@@ -122,17 +121,6 @@ def coverage(delta: np.ndarray, cov: np.ndarray, chi2: float = CHI2_95_2DOF) -> 
 
 
 # -- running ------------------------------------------------------------------------------------
-def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
-    """``base`` with ``over`` merged in, nested mappings key by key (copies)."""
-    out = copy.deepcopy(dict(base))
-    for k, v in over.items():
-        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
-            out[k] = deep_merge(out[k], v)
-        else:
-            out[k] = copy.deepcopy(v)
-    return out
-
-
 def localiser_config(
     spec: str, realism: str | None, vehicle: str = "differential"
 ) -> dict[str, Any]:

@@ -58,11 +58,10 @@ import gymnasium as gym
 import numpy as np
 
 import mobrob_gym  # noqa: F401  (registers the env ids)
-from benchmarks.bench_calibration import deep_merge
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import to_dict
 from mobrob_gym.localisation import Localiser, make_localiser
-from mobrob_gym.localisation.realism import LOCALISER_REALISM
+from mobrob_gym.localisation.realism import LOCALISER_REALISM, deep_merge
 from mobrob_gym.world.kinematics import DiffDriveOdometry
 
 ENV_ID = "mobrob_gym/PathFollow-v0"  # every measurement's env, unless told otherwise

@@ -32,6 +32,7 @@ noise models are not separately tuned.
 from __future__ import annotations
 
 import copy
+from collections.abc import Mapping
 from typing import Any
 
 __all__ = ["LOCALISER_REALISM", "LOCALISER_VEHICLE_REALISM", "localiser_realism"]
@@ -142,11 +143,12 @@ LOCALISER_REALISM: dict[str, dict[str, Any]] = {
 }
 
 
-def _deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = copy.deepcopy(base)
+def deep_merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with ``over`` merged in, nested mappings key by key (copies)."""
+    out = copy.deepcopy(dict(base))
     for key, value in over.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _deep_merge(out[key], value)
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = deep_merge(out[key], value)
         else:
             out[key] = copy.deepcopy(value)
     return out
@@ -156,4 +158,4 @@ def localiser_realism(level: str, vehicle: str = "differential") -> dict[str, An
     """The localiser overrides of realism ``level`` for a robot of kind ``vehicle`` (a fresh
     copy): :data:`LOCALISER_REALISM` with the vehicle's entry of
     :data:`LOCALISER_VEHICLE_REALISM` merged in (``{}`` for ``ideal``, every vehicle)."""
-    return _deep_merge(LOCALISER_REALISM[level], LOCALISER_VEHICLE_REALISM[level].get(vehicle, {}))
+    return deep_merge(LOCALISER_REALISM[level], LOCALISER_VEHICLE_REALISM[level].get(vehicle, {}))
