@@ -230,7 +230,7 @@ class PPOAgent(Agent):
         run_dir: Path | None = None,
         path: Path | None = None,
     ) -> None:
-        from agents.safety_filter import safety_stop_of
+        from agents.safety_filter import forward_only, safety_params, safety_value_of
 
         self.model = model
         self.vecnorm = vecnorm
@@ -238,7 +238,9 @@ class PPOAgent(Agent):
         self.run_dir = run_dir
         self.path = path
         # the followers' safety stop the model was trained with (agents.safety_filter)
-        self.safety = safety_stop_of(model, run_dir)
+        value, where = safety_value_of(model, run_dir)
+        self.safety = safety_params(value, where)
+        self.forward = self.safety is not None and forward_only(value, where)
 
     @classmethod
     def load(cls, path: str | Path, device: str = "cpu", n_threads: int | None = 1) -> PPOAgent:
@@ -289,7 +291,8 @@ class PPOAgent(Agent):
             from agents.safety_filter import SafetyStopPolicy, safety_stop_for
 
             stop = safety_stop_for(self.safety, env)
-            policy = SafetyStopPolicy(policy, stop, mobrob_gym.describe(env).layout)
+            layout = mobrob_gym.describe(env).layout
+            policy = SafetyStopPolicy(policy, stop, layout, self.forward)
         return policy
 
 

@@ -26,6 +26,13 @@ Config forms (the ``mobrob:`` section): ``safety_stop: true`` (the followers' de
 :class:`baselines.safety.SafetyStopParams`), ``safety_stop: {stop_distance: 0.25, ...}``
 (those defaults with some fields changed), ``false`` or absent (no filter). Without a
 ``scan`` field in the observation (the v0 layouts) the stop does nothing.
+
+``safety_stop: {forward_only: true, ...}`` also maps the policy's speed action
+``a in [-1, 1]`` onto forward speeds only, ``(a + 1) / 2`` (then the stop): the policy drives
+forward as the path followers do, and a new policy (mean action 0) starts at half speed
+instead of rocking back and forth about a standstill (what the tricycles' models learned
+without it, ``docs/agents_v1.md``). It rides in the same model attribute, so a model
+trained with it is evaluated with it.
 """
 
 from __future__ import annotations
@@ -45,14 +52,19 @@ from baselines.safety import SafetyStop, SafetyStopParams
 __all__ = [
     "SafetyStopPolicy",
     "SafetyStopVecEnv",
+    "forward_only",
+    "map_actions",
     "safety_params",
     "safety_stop_for",
     "safety_stop_of",
+    "safety_value_of",
     "wrap_training_envs",
 ]
 
 #: the attribute of the PPO object that carries the config value into every saved .zip
 MODEL_ATTR = "mobrob_safety_stop"
+#: the key of the config mapping that asks for forward speeds only
+FORWARD_KEY = "forward_only"
 
 
 def safety_params(value: Any, where: str = "mobrob.safety_stop") -> SafetyStopParams | None:
@@ -70,6 +82,8 @@ def safety_params(value: Any, where: str = "mobrob.safety_stop") -> SafetyStopPa
             f"{where} must be true, false or a mapping of SafetyStopParams fields "
             f"(e.g. {{stop_distance: 0.25}}), got {value!r}"
         )
+    forward_only(value, where)  # validates the key
+    value = {k: v for k, v in value.items() if k != FORWARD_KEY}
     names = [f.name for f in dataclasses.fields(SafetyStopParams)]
     for key in value:
         if key not in names:
@@ -86,6 +100,27 @@ def safety_params(value: Any, where: str = "mobrob.safety_stop") -> SafetyStopPa
     return params if params.enabled else None
 
 
+def forward_only(value: Any, where: str = "mobrob.safety_stop") -> bool:
+    """Whether a ``safety_stop`` config value asks for forward speeds only (module
+    docstring); a non-bool ``forward_only`` raises :class:`UsageError`."""
+    if not isinstance(value, Mapping) or FORWARD_KEY not in value:
+        return False
+    flag = value[FORWARD_KEY]
+    if not isinstance(flag, bool):
+        raise UsageError(f"{where}.{FORWARD_KEY} must be true or false, got {flag!r}")
+    return flag
+
+
+def map_actions(actions: Any, forward: bool) -> np.ndarray:
+    """``actions (n, 2)`` clipped to [-1, 1]; with ``forward`` the speed (column 0) mapped
+    onto [0, 1] as ``(a + 1) / 2`` (float64)."""
+    act = np.asarray(actions, dtype=np.float64).reshape(-1, 2)
+    act = np.minimum(np.maximum(act, -1.0), 1.0)
+    if forward:
+        act[:, 0] = 0.5 * (act[:, 0] + 1.0)
+    return act
+
+
 def safety_stop_for(params: SafetyStopParams, env: Any) -> SafetyStop:
     """The :class:`SafetyStop` of ``params`` for ``env``'s vehicle and observation layout."""
     import mobrob_gym
@@ -94,16 +129,18 @@ def safety_stop_for(params: SafetyStopParams, env: Any) -> SafetyStop:
     return SafetyStop(params, description.vehicle, description.layout)
 
 
-def wrap_training_envs(venv: Any, params: SafetyStopParams, env_id: str, env_kwargs: Any) -> Any:
+def wrap_training_envs(
+    venv: Any, params: SafetyStopParams, env_id: str, env_kwargs: Any, forward: bool = False
+) -> Any:
     """``venv`` (the raw training envs of ``env_id`` with ``env_kwargs``) behind
-    :class:`SafetyStopVecEnv` with ``params``."""
+    :class:`SafetyStopVecEnv` with ``params`` (and ``forward``: forward speeds only)."""
     import mobrob_gym
     from agents.vec import module_env_id
 
     env = gym.make(module_env_id(env_id), disable_env_checker=True, **dict(env_kwargs))
     try:
         layout = mobrob_gym.describe(env).layout
-        return SafetyStopVecEnv(venv, safety_stop_for(params, env), layout)
+        return SafetyStopVecEnv(venv, safety_stop_for(params, env), layout, forward)
     finally:
         env.close()
 
@@ -133,10 +170,11 @@ class SafetyStopVecEnv(VecEnvWrapper):
         layout: their ``ObservationLayout``.
     """
 
-    def __init__(self, venv: Any, stop: SafetyStop, layout: Any) -> None:
+    def __init__(self, venv: Any, stop: SafetyStop, layout: Any, forward: bool = False) -> None:
         super().__init__(venv)
         self.stop = stop
         self.layout = layout
+        self.forward = bool(forward)
         self._obs: np.ndarray | None = None
 
     def reset(self) -> Any:
@@ -146,8 +184,7 @@ class SafetyStopVecEnv(VecEnvWrapper):
 
     def filter(self, actions: Any) -> np.ndarray:
         """``actions (n, 2)`` after the stop, given the last observations (float32)."""
-        act = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
-        act = np.minimum(np.maximum(act, -1.0), 1.0)
+        act = map_actions(actions, self.forward)
         if not self.stop.active or self._obs is None:
             return act.astype(np.float32)
         return self.stop.apply(_scan_fields(self.layout, self._obs)[0], act).astype(np.float32)
@@ -170,10 +207,11 @@ class SafetyStopPolicy:
         layout: the env's ``ObservationLayout`` (decodes the raw observation).
     """
 
-    def __init__(self, inner: Any, stop: SafetyStop, layout: Any) -> None:
+    def __init__(self, inner: Any, stop: SafetyStop, layout: Any, forward: bool = False) -> None:
         self.inner = inner
         self.stop = stop
         self.layout = layout
+        self.forward = bool(forward)
 
     def predict(
         self,
@@ -185,24 +223,30 @@ class SafetyStopPolicy:
         actions, state = self.inner.predict(
             observation, state=state, episode_start=episode_start, deterministic=deterministic
         )
-        if not self.stop.active:
+        if not self.stop.active and not self.forward:
             return actions, state
         fields, single = _scan_fields(self.layout, observation)
-        act = np.asarray(actions, dtype=np.float64).reshape(-1, 2)
-        act = np.minimum(np.maximum(act, -1.0), 1.0)
-        out = self.stop.apply(fields, act).astype(np.float32)
+        act = map_actions(actions, self.forward)
+        out = (self.stop.apply(fields, act) if self.stop.active else act).astype(np.float32)
         return (out[0] if single else out), state
 
 
-def safety_stop_of(model: Any, run_dir: Path | None = None) -> SafetyStopParams | None:
-    """The safety stop a PPO model was trained with: ``model.mobrob_safety_stop`` (saved in
-    its .zip), else ``mobrob.safety_stop`` of ``run_dir/config.yaml``, else None."""
+def safety_value_of(model: Any, run_dir: Path | None = None) -> tuple[Any, str]:
+    """The ``safety_stop`` config value a PPO model was trained with and where it came from:
+    ``model.mobrob_safety_stop`` (saved in its .zip), else ``mobrob.safety_stop`` of
+    ``run_dir/config.yaml``, else None."""
     if MODEL_ATTR in getattr(model, "__dict__", {}):
-        return safety_params(getattr(model, MODEL_ATTR), f"{MODEL_ATTR} of the model")
+        return getattr(model, MODEL_ATTR), f"{MODEL_ATTR} of the model"
     if run_dir is not None and (Path(run_dir) / "config.yaml").is_file():
         from mobrob_gym.config import load_yaml
 
         section = load_yaml(Path(run_dir) / "config.yaml").get("mobrob") or {}
         if isinstance(section, Mapping):
-            return safety_params(section.get("safety_stop"), f"{run_dir}/config.yaml")
-    return None
+            return section.get("safety_stop"), f"{run_dir}/config.yaml"
+    return None, ""
+
+
+def safety_stop_of(model: Any, run_dir: Path | None = None) -> SafetyStopParams | None:
+    """The safety stop a PPO model was trained with (:func:`safety_value_of`), or None."""
+    value, where = safety_value_of(model, run_dir)
+    return safety_params(value, where)

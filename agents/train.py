@@ -169,9 +169,10 @@ def _build_env(config: PPOConfig, seed: int) -> VecEnv:
     )
     safety = config.safety_params()
     if safety is not None:  # on the raw envs: the followers' safety stop on PPO's action
-        from agents.safety_filter import wrap_training_envs
+        from agents.safety_filter import forward_only, wrap_training_envs
 
-        venv = wrap_training_envs(venv, safety, config.env_id, config.env_kwargs)
+        forward = forward_only(config.safety_stop)
+        venv = wrap_training_envs(venv, safety, config.env_id, config.env_kwargs, forward)
     for cls, kwargs in config.vec_env_wrappers():
         venv = cls(venv, **kwargs)
     if config.frame_stack is not None:

@@ -215,3 +215,39 @@ def test_action_mean_init_sets_the_bias_of_a_new_run_only() -> None:
         bad.init_callback(model)
         model.num_timesteps = 0
         bad.on_training_start({}, {})
+
+
+def test_forward_only_maps_the_speed_onto_forward_speeds(tmp_path) -> None:
+    from stable_baselines3 import PPO
+
+    from agents.policies import load_agent
+    from agents.safety_filter import forward_only, map_actions
+    from agents.train import _build_env, train
+
+    act = map_actions(np.array([[-1.0, 0.5], [0.0, -2.0], [1.0, 0.0]]), forward=True)
+    assert act.tolist() == [[0.0, 0.5], [0.5, -1.0], [1.0, 0.0]]
+    assert map_actions(np.array([[-0.4, 0.1]]), forward=False).tolist() == [[-0.4, 0.1]]
+    assert forward_only({"forward_only": True}) and not forward_only(True)
+    with pytest.raises(UsageError, match="forward_only must be true or false"):
+        safety_params({"forward_only": "yes"})
+    assert safety_params({"forward_only": True}) == SafetyStopParams()
+    cfg = load_ppo_config(V1["tricycle_rear"])
+    cfg = cfg.replace(**TINY, hyperparams={**dict(cfg.hyperparams), **TINY_HYPER},
+                      safety_stop={"forward_only": True})  # fmt: skip
+    venv = _build_env(cfg.replace(n_envs=1), 0)
+    assert venv.forward
+    venv.reset()
+    obs, *_ = venv.step(np.array([[-1.0, 0.2]], dtype=np.float32))
+    assert venv.layout.decode(obs)["prev_action"][0, 0] == pytest.approx(0.0)  # not reverse
+    venv.close()
+    train(cfg, tmp_path / "run", overwrite=True)
+    assert PPO.load(tmp_path / "run" / "model.zip").mobrob_safety_stop == {"forward_only": True}
+    agent = load_agent(str(tmp_path / "run"))
+    env = gym.make(cfg.env_id)
+    obs, _ = env.reset(seed=1)
+    policy = agent.policy_for(env)
+    raw, _ = policy.inner.predict(obs[None], deterministic=True)
+    out, _ = policy.predict(obs[None], deterministic=True)
+    assert policy.forward and out[0, 0] >= 0.0
+    assert out[0, 0] == pytest.approx(0.5 * (np.clip(raw[0, 0], -1, 1) + 1.0), abs=1e-6)
+    env.close()
