@@ -13,7 +13,7 @@
 
 mobrob_gym/PathFollowTricycleRear-v1:
   n_envs: 8
-  n_timesteps: 1_500_000         # [steps]: the rear-steered tricycle crawls (stall) up to 1M; ~17 min at ~1,500 steps/s
+  n_timesteps: 1_000_000         # [steps]: ~12-17 min at ~1,000-1,400 steps/s
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
@@ -33,11 +33,6 @@ mobrob_gym/PathFollowTricycleRear-v1:
     # 'lost' after 4 s without 0.1 m of progress, so creeping costs its -20 sooner
     # (docs/agents_v1.md, "The tricycles")
     episode: {stall_time: 4.0}
-  # start the policy driving forwards at half the top speed instead of SB3's mean 0 (speed 0
-  # +- 0.6, half of it reverse), which it leaves by rocking on the spot (agents/action_init.py)
-  callback:
-    - agents.action_init.ActionMeanInit:
-        bias: [0.5, 0.0]         # [-] mean (speed, turn) command of the new policy
   env_wrapper:
     - agents.train_tracks.TrainingTrackMix:
         weights: {smooth: 1.0, tight: 1.0, corners: 1.0, figure_eight: 1.0}
@@ -52,9 +47,12 @@ mobrob:
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
   # the followers' safety stop (baselines/safety.py, agents/safety_filter.py) on PPO's action,
-  # in training and in every evaluation of the model (its .zip carries the switch); true:
-  # the followers' defaults, or a mapping of SafetyStopParams fields
-  safety_stop: true
+  # in training and in every evaluation of the model (its .zip carries the switch), the
+  # followers' defaults; forward_only: the speed action maps onto forward speeds, (a + 1) / 2,
+  # so a new policy starts at half speed and cannot learn to rock about a standstill (250k
+  # steps, rear tricycle: validation success 0.5 and training success 0.76 with it, 0 and
+  # 0.00-0.03 without; docs/agents_v1.md)
+  safety_stop: {forward_only: true}
   # the belief ablation (agents/belief_ablation.py): uncomment to train the same policy with
   # the localiser's belief zeroed in its observation
   # zero_obs_fields: [loc_std, ess_fraction]
