@@ -43,9 +43,11 @@ mobrob:
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
   # the followers' safety stop (baselines/safety.py, agents/safety_filter.py) on PPO's action,
-  # in training and in every evaluation of the model (its .zip carries the switch); true:
-  # the followers' defaults, or a mapping of SafetyStopParams fields
-  safety_stop: true
+  # in training and in every evaluation of the model (its .zip carries the switch), the
+  # followers' defaults; forward_only: the speed action maps onto forward speeds, (a + 1) / 2
+  # (with the stop but without it, 1M steps never succeeded on the validation tracks; the
+  # tricycles learned with it: docs/agents_v1.md)
+  safety_stop: {forward_only: true}
   # the belief ablation (agents/belief_ablation.py): uncomment to train the same policy with
   # the localiser's belief zeroed in its observation
   # zero_obs_fields: [loc_std, ess_fraction]
