@@ -157,8 +157,9 @@ def test_tiny_training_with_the_stop_is_evaluated_with_it(tmp_path) -> None:
     from agents.train import train
 
     cfg = load_ppo_config(V1["differential"])
-    cfg = cfg.replace(**TINY, hyperparams={**dict(cfg.hyperparams), **TINY_HYPER})
-    assert cfg.safety_stop is True
+    assert safety_params(cfg.safety_stop) == SafetyStopParams()  # the followers' stop
+    cfg = cfg.replace(**TINY, hyperparams={**dict(cfg.hyperparams), **TINY_HYPER},
+                      safety_stop=True)  # fmt: skip
     train(cfg, tmp_path / "run", overwrite=True)
     assert "safety_stop: true" in (tmp_path / "run" / "config.yaml").read_text()
     # every saved .zip carries the switch, and the loaded agent acts through the stop
