@@ -29,10 +29,6 @@ mobrob_gym/PathFollowAckermann-v1:
   normalize: "dict(norm_obs=True, norm_reward=True, clip_obs=10.0)"
   env_kwargs:
     localiser: mcl
-    # training only (the benchmark keeps v1's 10 s): a standstill is 'lost' after 4 s without
-    # 0.1 m of progress (with forward speeds only and a 10-s clock the car learned to stand:
-    # no validation success in 900k steps; docs/agents_v1.md)
-    episode: {stall_time: 4.0}
   env_wrapper:
     - agents.train_tracks.TrainingTrackMix:
         weights: {smooth: 1.0, tight: 1.0, corners: 1.0, figure_eight: 1.0}
@@ -46,12 +42,6 @@ mobrob:
   eval_episodes: 2               # per validation cell
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
-  # the followers' safety stop (baselines/safety.py, agents/safety_filter.py) on PPO's action,
-  # in training and in every evaluation of the model (its .zip carries the switch), the
-  # followers' defaults; forward_only: the speed action maps onto forward speeds, (a + 1) / 2
-  # (with the stop but without it, 1M steps never succeeded on the validation tracks; the
-  # tricycles learned with it and the 4-s training stall clock: docs/agents_v1.md)
-  safety_stop: {forward_only: true}
   # the belief ablation (agents/belief_ablation.py): uncomment to train the same policy with
   # the localiser's belief zeroed in its observation
   # zero_obs_fields: [loc_std, ess_fraction]

@@ -31,3 +31,5 @@ mobrob:
   checkpoint_freq: 100000
   keep_checkpoints: 3
   vec_env: dummy
+  safety_stop:
+    forward_only: true

@@ -16,6 +16,8 @@ mobrob_gym/PathFollowTricycleFront-v1:
   normalize: dict(norm_obs=True, norm_reward=True, clip_obs=10.0)
   env_kwargs:
     localiser: mcl
+    episode:
+      stall_time: 4.0
   env_wrapper:
   - agents.train_tracks.TrainingTrackMix:
       weights:
@@ -31,3 +33,5 @@ mobrob:
   checkpoint_freq: 100000
   keep_checkpoints: 3
   vec_env: dummy
+  safety_stop:
+    forward_only: true

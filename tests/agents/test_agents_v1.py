@@ -171,11 +171,6 @@ def test_shipped_v1_models_load_act_and_match_their_config(vehicle: str) -> None
         pytest.skip(f"{run} is not trained yet (scripts/train_v1.sh {vehicle})")
     committed = load_ppo_config(V1_CONFIGS[vehicle])
     shipped = load_ppo_config(run / "config.yaml")
-    if committed.safety_stop and not shipped.safety_stop:
-        pytest.skip(
-            f"{run} was trained before the v1 configs turned the safety stop on; retrain it "
-            f"(scripts/train_v1.sh {vehicle} --overwrite)"
-        )
     assert ppo_config_to_yaml(shipped) == ppo_config_to_yaml(committed)
     assert (run / "vecnormalize.pkl").is_file() and (run / "progress.csv").is_file()
     env = gym.make(committed.env_id)
