@@ -1,15 +1,15 @@
 # Defaults of the classical followers for the ackermann vehicle, tuned on the v1
 # world's validation tracks (configs/sweep/baselines_v1_<controller>.yaml, 8 trials per
-# controller; commit 0f2610c; docs/baselines_results.md). The hand-set ones:
+# controller; commit 60f0f6e; docs/baselines_results.md). The hand-set ones:
 # configs/baselines/untuned/ (names pid:untuned, ...). Each section overrides the
 # controller's Params dataclass; units as documented there.
 pid:
-  cruise_speed: 0.6
-  lookahead: 0.6
-  kp: 2.0
-  kd: 0.05
-  speed_gain: 0.8
-  regulated_min_radius: 0.9
+  cruise_speed: 0.6652938252250502
+  lookahead: 0.4419293110427198
+  kp: 2.947892847954422
+  kd: 0.04300598622271392
+  speed_gain: 1.4170033755743758
+  regulated_min_radius: 1.1219929099857855
   safety:
     enabled: True
     stop_distance: 0.2
@@ -34,11 +34,11 @@ steering:
     min_points: 1
     creep_speed: 0.05
 pure_pursuit:
-  cruise_speed: 0.6
-  min_lookahead: 0.4
-  max_lookahead: 1.0
-  lookahead_time: 1.2
-  regulated_min_radius: 0.9
+  cruise_speed: 0.8447097256648952
+  min_lookahead: 0.2080873589761303
+  max_lookahead: 1.6158818301027318
+  lookahead_time: 0.6306939495523111
+  regulated_min_radius: 1.8050182223702287
   safety:
     enabled: True
     stop_distance: 0.2
@@ -48,11 +48,11 @@ pure_pursuit:
     min_points: 1
     creep_speed: 0.05
 stanley:
-  cruise_speed: 0.9479176468048627
-  k: 2.782848108003296
-  k_heading: 1.2933423796293568
-  speed_gain: 0.8520668416408985
-  regulated_min_radius: 0.6065540872968305
+  cruise_speed: 0.6652938252250502
+  k: 1.8155489158292304
+  k_heading: 0.7150299311135696
+  speed_gain: 1.4170033755743758
+  regulated_min_radius: 1.1219929099857855
   safety:
     enabled: True
     stop_distance: 0.2
