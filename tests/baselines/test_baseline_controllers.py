@@ -36,8 +36,12 @@ def _circle(radius: float, n: int = 400) -> np.ndarray:
 @pytest.mark.parametrize(("name", "kind"), PAIRS)
 @pytest.mark.parametrize("side", [1.0, -1.0])
 def test_turns_toward_the_path(name: str, kind: str, side: float) -> None:
+    """0.3 m beside the path: turn toward it while driving on. With the hand-set parameters:
+    tuned ones may rotate a differential robot on the spot first (pure pursuit's look-ahead
+    shorter than the offset asks for a radius near 0, which its regulated speed law stops
+    for), which is also a way toward the path."""
     desc = make_description(kind)
-    ctrl = make_controller(name, desc)
+    ctrl = make_controller(f"{name}:untuned", desc)
     obs = synthetic_obs(desc.layout, LINE, (0.0, side * 0.3, 0.0), speed=0.4)
     action, _ = ctrl.predict(obs)
     assert _yaw_sign(action, kind) == -side
