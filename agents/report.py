@@ -15,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import EngFormatter
 
 from agents.evaluate import EvalResult
 from agents.fileio import atomic_write_bytes
@@ -208,6 +209,8 @@ def plot_learning_curve(run_dir: Path, out_dir: Path, window: int = 50) -> Path 
                 ev["timesteps"], ev["success_rate"], "o-", color="C2", ms=4, label="eval_suite"
             )
     ax2.set_ylim(-0.02, 1.02)
+    for ax in (ax1, ax2):  # 400 k, not 400000 (long labels ran into each other)
+        ax.xaxis.set_major_formatter(EngFormatter(sep=" "))
     ax2.set_xlabel("env steps")
     ax2.set_ylabel("success rate [-]")
     ax2.legend(fontsize=7)
