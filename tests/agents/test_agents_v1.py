@@ -7,6 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from v1_helpers import V1_CONFIGS, tiny
 
 import mobrob_gym
 from agents.belief_ablation import (
@@ -20,17 +21,6 @@ from agents.errors import UsageError
 from agents.ppo_config import build_ppo_kwargs, load_ppo_config
 from agents.suite import repo_root
 from agents.train_tracks import TrainingTrackMix
-
-V1_CONFIGS = {v: repo_root() / "configs" / "ppo" / f"ppo_{v}-v1.yaml"
-              for v in mobrob_gym.V1_VEHICLE_ENV_IDS}  # fmt: skip
-TINY_SUITE = str(repo_root() / "configs" / "benchmark" / "tiny.yaml")
-TINY = dict(n_timesteps=256, n_envs=2, eval_freq=128, eval_episodes=1, eval_suite=TINY_SUITE,
-            max_episode_steps=40, checkpoint_freq=0)  # fmt: skip
-TINY_HYPER = {"n_steps": 64, "batch_size": 64, "n_epochs": 1}
-
-
-def _tiny(config):
-    return config.replace(**TINY, hyperparams={**dict(config.hyperparams), **TINY_HYPER})
 
 
 @pytest.mark.parametrize("vehicle", sorted(V1_CONFIGS))
@@ -72,7 +62,7 @@ def test_tiny_training_on_v1_with_the_track_mix(tmp_path) -> None:
     from agents.policies import load_agent
     from agents.train import train
 
-    cfg = _tiny(load_ppo_config(V1_CONFIGS["differential"]))
+    cfg = tiny(load_ppo_config(V1_CONFIGS["differential"]))
     train(cfg, tmp_path / "run", overwrite=True)
     for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "evaluations.csv"):
         assert (tmp_path / "run" / name).is_file(), name
@@ -125,7 +115,7 @@ def test_tiny_ablated_training_ignores_the_belief(tmp_path) -> None:
     from agents.policies import load_agent
     from agents.train import train
 
-    base = _tiny(load_ppo_config(V1_CONFIGS["differential"]))
+    base = tiny(load_ppo_config(V1_CONFIGS["differential"]))
     train(base.replace(zero_obs_fields=list(BELIEF_FIELDS)), tmp_path / "abl", overwrite=True)
     assert "zero_obs_fields" in (tmp_path / "abl" / "config.yaml").read_text()
     agent = load_agent(str(tmp_path / "abl"))

@@ -7,6 +7,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from v1_helpers import TINY_SUITE, V1_CONFIGS, tiny
 
 import mobrob_gym
 from agents.action_init import ActionMeanInit
@@ -19,15 +20,9 @@ from agents.safety_filter import (
     safety_stop_for,
     wrap_training_envs,
 )
-from agents.suite import repo_root
 from baselines.safety import SafetyStopParams
 
-V1 = {v: repo_root() / "configs" / "ppo" / f"ppo_{v}-v1.yaml"
-      for v in mobrob_gym.V1_VEHICLE_ENV_IDS}  # fmt: skip
-TINY_SUITE = str(repo_root() / "configs" / "benchmark" / "tiny.yaml")
-TINY = dict(n_timesteps=256, n_envs=2, eval_freq=128, eval_episodes=1, eval_suite=TINY_SUITE,
-            max_episode_steps=40, checkpoint_freq=0)  # fmt: skip
-TINY_HYPER = {"n_steps": 64, "batch_size": 64, "n_epochs": 1}
+V1 = V1_CONFIGS
 
 
 class _Constant:
@@ -168,8 +163,7 @@ def test_tiny_training_with_the_stop_is_evaluated_with_it(tmp_path) -> None:
 
     cfg = load_ppo_config(V1["differential"])
     assert safety_params(cfg.safety_stop) == SafetyStopParams()  # the followers' stop
-    cfg = cfg.replace(**TINY, hyperparams={**dict(cfg.hyperparams), **TINY_HYPER},
-                      safety_stop=True)  # fmt: skip
+    cfg = tiny(cfg, safety_stop=True)
     train(cfg, tmp_path / "run", overwrite=True)
     assert "safety_stop: true" in (tmp_path / "run" / "config.yaml").read_text()
     # every saved .zip carries the switch, and the loaded agent acts through the stop
@@ -243,8 +237,7 @@ def test_forward_only_maps_the_speed_onto_forward_speeds(tmp_path) -> None:
         safety_params({"forward_only": "yes"})
     assert safety_params({"forward_only": True}) == SafetyStopParams()
     cfg = load_ppo_config(V1["tricycle_rear"])
-    cfg = cfg.replace(**TINY, hyperparams={**dict(cfg.hyperparams), **TINY_HYPER},
-                      safety_stop={"forward_only": True})  # fmt: skip
+    cfg = tiny(cfg, safety_stop={"forward_only": True})
     venv = _build_env(cfg.replace(n_envs=1), 0)
     assert venv.forward
     venv.reset()
