@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import io
+import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -154,6 +156,31 @@ def summarise(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _eval_file(run_dir: Path, loc: str) -> Path:
+    return run_dir / f"ablation_eval_{loc}.json"
+
+
+def _suite_key(suite: Any) -> str:
+    return hashlib.sha256(repr(suite).encode()).hexdigest()
+
+
+def _cached_eval(run_dir: Path, loc: str, suite: Any) -> dict[str, float] | None:
+    """The metrics stored by an earlier evaluation of this run on this very suite (its
+    ``repr``: cells, episodes, seeds, step limit), else None."""
+    path = _eval_file(run_dir, loc)
+    if not path.is_file():
+        return None
+    stored = json.loads(path.read_text())
+    if stored.get("suite_sha256") != _suite_key(suite) or set(stored["metrics"]) != set(METRICS):
+        return None
+    return {m: float(stored["metrics"][m]) for m in METRICS}
+
+
+def _store_eval(run_dir: Path, loc: str, suite: Any, metrics: Mapping[str, float]) -> None:
+    data = {"suite_sha256": _suite_key(suite), "metrics": dict(metrics)}
+    _eval_file(run_dir, loc).write_text(json.dumps(data, indent=1) + "\n")
+
+
 def run_ablation(
     config: str | Path,
     seeds: Sequence[int],
@@ -168,7 +195,13 @@ def run_ablation(
     overwrite: bool = False,
 ) -> list[dict[str, Any]]:
     """Train full and ablated models for each seed, evaluate them (module docstring); returns
-    the per-seed rows and writes ``per_seed.csv`` and ``summary.md`` into ``out``."""
+    the per-seed rows and writes ``per_seed.csv`` and ``summary.md`` into ``out``.
+
+    Resumable and parallel by seed: a run whose ``model.zip`` exists is not retrained (unless
+    ``overwrite``), and each evaluation is stored beside its run
+    (``ablation_eval_<localiser>.json``, keyed by the suite's ``repr``), so separate processes
+    can train one seed each (``--seeds 0``, ``--seeds 1``, ... into the same ``out``) and a
+    last call with all the seeds only collects them."""
     from agents.evaluate import evaluate
     from agents.policies import load_agent
     from agents.ppo_config import load_ppo_config
@@ -192,13 +225,22 @@ def run_ablation(
             cfg = base.replace(seed=int(seed), zero_obs_fields=zero)
             if overwrite or not (run_dir / "model.zip").is_file():
                 train(cfg, run_dir, overwrite=True)
-            agent = load_agent(str(run_dir))
+                retrained = True
+            else:
+                retrained = False
+            agent = None
             locs = ("mcl", "oracle") if variant == "full" else ("mcl",)
             for loc in locs:
-                result = evaluate(agent, bench.replace(localisers=(loc,)), record="none")
+                cell_suite = bench.replace(localisers=(loc,))
+                metrics = None if retrained else _cached_eval(run_dir, loc, cell_suite)
+                if metrics is None:
+                    agent = agent or load_agent(str(run_dir))
+                    result = evaluate(agent, cell_suite, record="none")
+                    metrics = {m: float(result.overall[m]) for m in METRICS}
+                    _store_eval(run_dir, loc, cell_suite, metrics)
                 name = "oracle" if loc == "oracle" else variant
                 row = {"seed": int(seed), "variant": name, "run_dir": str(run_dir)}
-                row.update({m: float(result.overall[m]) for m in METRICS})
+                row.update(metrics)
                 rows.append(row)
     out.mkdir(parents=True, exist_ok=True)
     buf = io.StringIO()

@@ -8,6 +8,9 @@
 #   scripts/belief_ablation_v1.sh ackermann                     # seeds 0 1 2
 #   scripts/belief_ablation_v1.sh ackermann --seeds 0 1 2 3 4
 #   scripts/belief_ablation_v1.sh differential --n-timesteps 4096 --episodes 1 --out /tmp/x  # smoke
+# One process per seed (resumable: trained runs and their evaluations are kept), then collect:
+#   for s in 0 1 2; do scripts/belief_ablation_v1.sh differential --seeds $s & done; wait
+#   scripts/belief_ablation_v1.sh differential                  # only collects
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}

@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
-from v1_helpers import V1_CONFIGS, tiny
+from v1_helpers import TINY_SUITE, V1_CONFIGS, tiny
 
 import mobrob_gym
 from agents.belief_ablation import (
@@ -168,3 +168,45 @@ def test_shipped_v1_models_load_act_and_match_their_config(vehicle: str) -> None
     action, _ = load_agent(str(run)).policy_for(env).predict(obs, deterministic=True)
     assert env.action_space.contains(np.asarray(action, dtype=np.float32))
     env.close()
+
+
+def test_ablation_resumes_trained_runs_and_stored_evaluations(tmp_path, monkeypatch) -> None:
+    import agents.evaluate
+    import agents.policies
+    import agents.train
+    from agents.belief_ablation import run_ablation
+
+    calls = {"train": 0, "evaluate": 0}
+
+    def fake_train(cfg, run_dir, overwrite=False):
+        calls["train"] += 1
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "model.zip").write_text("stand-in")
+
+    class Result:
+        def __init__(self, value):
+            self.overall = {"success_rate": value, "mean_return": 10 * value,
+                            "cross_track_rms": 0.1, "collision_rate": 0.0}  # fmt: skip
+
+    def fake_evaluate(agent, suite, record="first"):
+        calls["evaluate"] += 1
+        return Result(0.5 if suite.localisers == ("mcl",) else 0.75)
+
+    monkeypatch.setattr(agents.train, "train", fake_train)
+    monkeypatch.setattr(agents.evaluate, "evaluate", fake_evaluate)
+    monkeypatch.setattr(agents.policies, "load_agent", lambda path: object())
+    cfg, suite = V1_CONFIGS["differential"], TINY_SUITE
+    for seed in (0, 1):  # one process per seed
+        run_ablation(cfg, [seed], suite, tmp_path, episodes=1)
+    assert calls == {"train": 4, "evaluate": 6}  # full + ablated per seed; mcl, oracle, mcl
+    rows = run_ablation(cfg, [0, 1], suite, tmp_path, episodes=1)  # collect: nothing re-run
+    assert calls == {"train": 4, "evaluate": 6}
+    assert sorted((r["seed"], r["variant"]) for r in rows) == [
+        (s, v) for s in (0, 1) for v in ("ablated", "full", "oracle")
+    ]
+    assert {r["variant"]: r["success_rate"] for r in rows}["oracle"] == 0.75
+    assert "| full − oracle | success_rate | -0.250 |" in (tmp_path / "summary.md").read_text()
+    run_ablation(cfg, [0], suite, tmp_path, episodes=2)  # another suite: evaluated again only
+    assert calls == {"train": 4, "evaluate": 9}
+    run_ablation(cfg, [0], suite, tmp_path, episodes=2, overwrite=True)  # retrained and re-run
+    assert calls == {"train": 6, "evaluate": 12}
