@@ -3,7 +3,8 @@
 # and the vehicle's v1 PPO model, on the held-out benchmark tracks
 # (configs/benchmark/default.yaml) on its v1 id, under the oracle and MCL localisers: the
 # leaderboard's "Success (oracle)", "XTE (mcl)", ... columns say what localisation costs each
-# agent. Writes reports/v1_<vehicle>/ (LEADERBOARD.md, leaderboard.json, plots).
+# agent. Writes reports/v1_<vehicle>/ (LEADERBOARD.md, leaderboard.json, plots) and
+# TARGETS.md (python -m agents.targets: issue #15's targets under MCL).
 #   scripts/leaderboard_v1.sh               # all four vehicles
 #   scripts/leaderboard_v1.sh ackermann --episodes 2 --no-video
 set -euo pipefail
@@ -26,4 +27,6 @@ print('\n'.join(applicable_baselines(['$v'])))")
   [[ -f "$model/model.zip" ]] && agents+=("$model") || echo "($model not trained yet: baselines only)"
   $MOBROB compare --suite configs/benchmark/default.yaml --env-id "$env_id" \
     --localiser oracle mcl --agents "${agents[@]}" --name "v1_${v}" "$@"
+  # issue #15's targets under MCL alone (the leaderboard's headline pools both localisers)
+  [[ -f "$model/model.zip" ]] && "$PY" -m agents.targets "reports/v1_${v}" | tee "reports/v1_${v}/TARGETS.md"
 done
