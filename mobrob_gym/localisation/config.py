@@ -203,6 +203,15 @@ class MclConfig:
     # Spread over a whole floor, 300 particles often miss the true pose (AMCL starts a global
     # localisation with max_particles, 2000 by default in Nav2)
     n_global: int = 0  # [-]
+    # a global start seeds augmented MCL's long-term average w_slow with the scan fit of a
+    # localised robot instead of the first scan's average over particles spread over the map:
+    # the per-beam likelihood of a scan of which this fraction of beams ends on a mapped wall,
+    # the rest unexplained (the z_rand floor; scan_model.explained_fit). Seeded by the spread
+    # cloud, w_slow sits so low that a belief converged in the wrong room still fits better
+    # than it and nothing is injected again (docs/theory.md 5.9). 0: the first scan's
+    # average, as a tracking start seeds it (v0). Needs the scan model; tracking starts and
+    # kidnaps are not affected
+    global_fit_fraction: float = 0.0  # [-] in [0, 1]
     motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
     sensors: SensorModelConfig = field(default_factory=SensorModelConfig)
     scan: LikelihoodFieldConfig = field(default_factory=LikelihoodFieldConfig)
@@ -252,6 +261,7 @@ class MclConfig:
             )
         check_nonneg("free_space_clearance", self.free_space_clearance, "m")
         check_int("n_global", self.n_global, 0)
+        check_in_range("global_fit_fraction", self.global_fit_fraction, 0.0, 1.0)
         if not isinstance(self.resample_with_measurement, bool):
             raise ValueError(
                 f"resample_with_measurement must be a bool, got {self.resample_with_measurement!r}"

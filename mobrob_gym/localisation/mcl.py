@@ -52,7 +52,13 @@ measurement before any estimate sees them.
   each resampling.
 - **Global mode**: particles uniform over the map's free space (``n_max`` of them with KLD on,
   else ``n_global``, or ``n_particles`` when that is 0); **tracking**: Gaussian about the given
-  pose with std ``spread``.
+  pose with std ``spread``. Both start the likelihood averages afresh: ``w_fast`` and
+  ``w_slow`` from the first measurement's average, except that with
+  ``global_fit_fraction`` > 0 a global start seeds ``w_slow`` with
+  ``scan_model.explained_fit`` (the fit of a scan of which that fraction of beams ends on a
+  wall): the first average over particles spread over the map is far below what a localised
+  filter scores, and a belief converged on a wrong pose would then never look bad enough to
+  inject (``docs/theory.md`` 5.9).
 - **Beam skipping only once converged** (AMCL's rule): with ``scan.beam_skip``, each update
   first tests the particles (``scan_model.converged``: ``beam_skip_converged_fraction`` of
   them within ``beam_skip_converged_distance`` of their median along each axis); while they
@@ -105,7 +111,7 @@ from mobrob_gym.localisation.mcl_kernels import (
 from mobrob_gym.localisation.mcl_weighting import joint_loglik, log_ema, temper
 from mobrob_gym.localisation.measurement import measurement_terms
 from mobrob_gym.localisation.resampling import distinct_indexes, get_resampler
-from mobrob_gym.localisation.scan_model import ScanLikelihood, converged
+from mobrob_gym.localisation.scan_model import ScanLikelihood, converged, explained_fit
 from mobrob_gym.world.kinematics import propagate_noised
 
 __all__ = ["MonteCarloLocaliser"]
@@ -183,6 +189,12 @@ class MonteCarloLocaliser(FusedStep, Localiser):
                 self.field, scanner.beam_angles, max_range, sc.max_beams, capacity=cap,
                 beam_skip=skip if sc.beam_skip else None,
             )  # fmt: skip
+        # w_slow's seed at a global start (config.global_fit_fraction; None: the first scan's)
+        self._global_fit: float | None = None
+        if self._scan is not None and cfg.global_fit_fraction > 0.0:
+            sc = cfg.scan
+            self._global_fit = explained_fit(cfg.global_fit_fraction, sc.z_hit, sc.z_rand,
+                                             sc.sigma_hit, max_range, sc.beam_exponent)  # fmt: skip
         lm = None if map is None else getattr(map, "landmarks", None)
         self._landmarks = np.zeros((0, 2)) if lm is None else np.asarray(lm, float).reshape(-1, 2)
         self._sampler: FreeSpaceSampler | None = None
@@ -336,8 +348,10 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         mode: str = "tracking",
     ) -> None:
         cfg = self.config
+        self._log_slow = self._log_fast = None
         if check_mode(mode) == "global":
             self._set(self._uniform_free(cfg.n_max if cfg.kld else cfg.n_global or cfg.n_particles))
+            self._log_slow = self._global_fit  # None: seeded by the first scan, as in tracking
         else:
             if pose is None:
                 raise ValueError("mcl: tracking mode needs a start pose (3,); or use mode='global'")
@@ -345,7 +359,6 @@ class MonteCarloLocaliser(FusedStep, Localiser):
             p = p0 + self.rng.standard_normal((cfg.n_particles, 3)) * s
             p[:, 2] = wrap_angle(p[:, 2])
             self._set(p)
-        self._log_slow = self._log_fast = None
         self.n_resamples = self.last_injected = self.total_injected = 0
         self._pool, self._pool_next = np.zeros((0, 3)), 0
         self._slot_u, self._slot_next = np.zeros(0), 0
@@ -493,8 +506,10 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         cfg = self.config
         if not cfg.augmented:
             return
-        if self._log_slow is None or self._log_fast is None:
-            self._log_slow = self._log_fast = log_avg
+        if self._log_fast is None:  # the first average (w_slow may hold a global seed)
+            self._log_fast = log_avg
+            if self._log_slow is None:
+                self._log_slow = log_avg
             return
         self._log_slow = log_ema(self._log_slow, log_avg, cfg.alpha_slow)
         self._log_fast = log_ema(self._log_fast, log_avg, cfg.alpha_fast)

@@ -73,6 +73,15 @@ _REALISTIC: dict[str, Any] = {
         # localisation within 30 s: 65 % at 300 particles, 85 % at 1000, 80 % at 1500
         # (bench_localisation --v1 --seeds 20, with beam skipping only once converged)
         "n_global": 1000,
+        # a global start seeds augmented MCL's long-term average with the fit of a scan 95 %
+        # of whose beams end on a mapped wall (-0.049 per beam with the scan model below),
+        # about what a tracking start seeds it with (the first scan at the known pose: median
+        # -0.036 over rooms seeds 0-19). Seeded by the first scan of the spread particles
+        # (-0.4 to -0.9), a belief converged in the wrong room fitted better than that and
+        # augmented MCL never injected again: global localisation within 30 s on rooms with
+        # people 12/20 -> 20/20 (seeds 0-19), 8/20 -> 20/20 (20-39), 20/20 (40-59);
+        # bench_localisation --v1 (docs/localisation_results.md, the global part at the end)
+        "global_fit_fraction": 0.95,
         # injection's draws in larger pools (the same distribution; augmented MCL injects on
         # most v1 steps, ~25 of 300 particles, so a 64-pose pool refilled every other step)
         "injection_pool": 1024,

@@ -32,12 +32,35 @@ wrong but finite value (such particles see the walls at the wrong distances anyw
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
 from mobrob_gym.localisation.mcl_kernels import ScanTables, beam_skip_table, scan_loglik_ranges
 
-__all__ = ["ScanLikelihood", "beam_skip_mask", "converged"]
+__all__ = ["ScanLikelihood", "beam_skip_mask", "converged", "explained_fit"]
+
+
+def explained_fit(
+    fraction: float,
+    z_hit: float,
+    z_rand: float,
+    sigma_hit: float,
+    max_range: float,
+    beam_exponent: float = 1.0,
+) -> float:
+    """The mean per-beam log-likelihood (the likelihood field's, tempered by
+    ``beam_exponent``) of a scan of which ``fraction`` [-] of the beams end on a mapped wall
+    (distance 0: ``z_hit / (sigma_hit sqrt(2 pi)) + z_rand / max_range``) and the rest far
+    from every wall (the floor ``z_rand / max_range``): the scan fit of a localised robot
+    that sees that share of its beams explained by the map, which MCL seeds augmented MCL's
+    long-term average with at a global start (``MclConfig.global_fit_fraction``).
+    ``sigma_hit`` and ``max_range`` in [m]."""
+    floor = z_rand / max_range
+    hit = beam_exponent * math.log(z_hit / (sigma_hit * math.sqrt(2.0 * math.pi)) + floor)
+    miss = beam_exponent * math.log(floor)
+    return fraction * hit + (1.0 - fraction) * miss
 
 
 def converged(particles: np.ndarray, distance: float, fraction: float = 1.0) -> bool:
