@@ -37,7 +37,8 @@ Measurements (seed ``i`` = ``env.reset(seed=i)``; ``--seeds`` of them):
 ``--v1`` runs only 2 and 3 on ``mobrob_gym/PathFollow-v1`` (the realistic preset: people
 walking, unmapped clutter, the localiser's map off by the map error, the realistic scanner
 and gyro; MCL with the preset's parameters and 300 particles, a global start with the
-preset's ``n_global``), with the v1 deadlines:
+preset's ``n_global``, its ``w_slow`` seeded by ``global_fit_fraction``), with the v1
+deadlines:
 converged within 30 s, recovered within 30 s of a kidnapping at 20 s.
 
 The cost of an MCL update is measured by ``benchmarks/bench_mcl.py``.
@@ -611,9 +612,12 @@ def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = 
     rep = Report(list(seeds), h)
     t = time.perf_counter()
     g = measure_global("rooms", seeds, h, env_id=V1_ENV_ID)
-    n_global = LOCALISER_REALISM["realistic"]["mcl"].get("n_global", 0)
+    preset = LOCALISER_REALISM["realistic"]["mcl"]
+    n_global, fit = preset.get("n_global", 0), preset.get("global_fit_fraction", 0.0)
     if n_global:  # the preset's global start keeps its own count
         g["mcl"] += f" (global start: {n_global})"
+    if fit:  # and seeds augmented MCL's w_slow with a localised robot's fit
+        g["mcl"] += f", global_fit_fraction={fit}"
     rep.global_.append(g)
     rep.wall_s["global rooms v1"] = time.perf_counter() - t
     log(f"  global rooms v1: {rep.wall_s['global rooms v1']:.0f} s")
