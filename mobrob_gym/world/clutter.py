@@ -20,6 +20,10 @@ the others' and ``start_clearance`` [m] clear of the robot's start. ``count`` is
 items placed: where the free space off the path runs out (a narrow corridor) there are fewer
 (``len(clutter)`` tells how many stand: an item that finds no place is left out);
 ``strict=True`` raises ``ValueError`` naming ``world.clutter.count`` instead.
+
+The draws of a batch are numpy's; the tests run compiled, candidate after candidate in batch
+order, up to the first that passes (:mod:`~mobrob_gym.world.clutter_kernels`: the same
+comparisons on the same floats as the array tests they replaced, so the same items).
 """
 
 from __future__ import annotations
@@ -30,10 +34,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from mobrob_gym.config import check_in_range, check_nonneg, check_positive
-from mobrob_gym.world.map_geometry import point_segment_distance
+from mobrob_gym.world.clutter_kernels import first_box, first_cylinder
 from mobrob_gym.world.map_index import IndexedFreeTest, SegmentGrid
 from mobrob_gym.world.map_model import Map
-from mobrob_gym.world.placement_kernels import boxes_containing
 
 __all__ = ["Clutter", "ClutterConfig", "place_clutter"]
 
@@ -164,71 +167,47 @@ def place_clutter(
     # answers are the full scans' (mobrob_gym.world.map_index)
     is_free = IndexedFreeTest(world_map, reach=cfg.wall_gap)
     reach = max(cfg.cylinder_radius[1], 0.5 * cfg.box_side[1]) + _REACH_MARGIN
-    to_path = SegmentGrid(_segs(centre), cfg.path_clearance + reach).nearest
-    to_walls = SegmentGrid(walls, cfg.wall_gap + reach).nearest
+    to_path = SegmentGrid(_segs(centre), cfg.path_clearance + reach).tables
+    to_walls = SegmentGrid(walls, cfg.wall_gap + reach).tables
     start = np.asarray(start_xy, dtype=np.float64).reshape(2)
     placed = np.zeros((0, 3))  # circumscribed circles
     boxes, circles = [], []
     kinds = rng.random(cfg.count) < cfg.cylinder_fraction
     line = _CentreLine(centre)
+    k = math.ceil(cfg.box_side[1] / 0.1) + 1  # outline points per edge
+    t = np.linspace(0.0, 1.0, k)
+    tests = (start, float(cfg.start_clearance))
+    free = is_free.tables
+    out_c, out_corners = np.empty(2), np.empty((4, 2))
     for cyl in kinds:
         for n in _BATCHES:
-            c = line.beside(rng, cfg.path_clearance, n)
+            draws = line.draws(rng, cfg.path_clearance, n)
+            # the first candidate of the batch that passes every test (compiled, in batch
+            # order, each candidate's centre and corners made when it is tested:
+            # mobrob_gym.world.clutter_kernels)
             if cyl:
                 r = rng.uniform(*cfg.cylinder_radius, n)
-                reach = inner = r
+                i = first_cylinder(
+                    *draws, line.tables, r, *tests, placed, float(cfg.gap), to_path,
+                    float(cfg.path_clearance), free, to_walls, float(cfg.wall_gap), out_c,
+                )  # fmt: skip
+                reach = r
             else:
                 a = rng.uniform(*cfg.box_side, n)
                 b = rng.uniform(*cfg.box_side, n)
                 th = rng.uniform(0.0, 0.5 * math.pi, n)
                 reach = 0.5 * np.hypot(a, b)
-                inner = 0.5 * np.minimum(a, b)
-            # cheap tests first: the start, the others, the path (a box: its inscribed circle)
-            ok = np.hypot(c[:, 0] - start[0], c[:, 1] - start[1]) >= cfg.start_clearance
-            if placed.shape[0]:
-                dist = np.hypot(
-                    c[:, None, 0] - placed[None, :, 0], c[:, None, 1] - placed[None, :, 1]
-                )
-                ok &= np.all(dist - placed[None, :, 2] - reach[:, None] >= cfg.gap, axis=1)
-            idx = np.flatnonzero(ok)
-            if idx.size:
-                near = to_path(c[idx]) - inner[idx]
-                idx = idx[near >= cfg.path_clearance]
-            if idx.size:
-                idx = idx[is_free(c[idx], 0.0)]
-            if idx.size and cyl:
-                clear = to_walls(c[idx]) > r[idx] + cfg.wall_gap
-                idx = idx[clear]
-            elif idx.size:
-                idx = idx[: n // _BOX_SHARE]
-                corners = _box_corners(c[idx], a[idx], b[idx], th[idx])
-                k = math.ceil(cfg.box_side[1] / 0.1) + 1  # outline points per edge
-                t = np.linspace(0.0, 1.0, k)[None, None, :, None]
-                nxt = np.roll(corners, -1, axis=1)
-                outline = corners[:, :, None, :] + t * (nxt - corners)[:, :, None, :]
-                good = is_free.all_free(outline.reshape(idx.size, -1, 2), cfg.wall_gap)
-                # no wall end inside, and the path does not run through it (tested on the
-                # boxes still in the running only: the same booleans)
-                for points in (ends, centre):
-                    alive = np.flatnonzero(good)
-                    if alive.size and points.shape[0]:
-                        good[alive] = ~boxes_containing(points, corners[alive])
-                for q in np.flatnonzero(good):  # the box's own distance to the path
-                    edges = np.concatenate((corners[q], np.roll(corners[q], -1, axis=0)), axis=1)
-                    good[q] = point_segment_distance(centre, edges).min() >= cfg.path_clearance
-                    if good[q]:
-                        break  # the first box that passes is placed; the later ones are not
-                idx, corners = idx[good], corners[good]
-            ok = np.zeros(n, dtype=bool)
-            ok[idx] = True
-            hit = np.flatnonzero(ok)
-            if hit.size:
-                i = int(hit[0])
-                placed = np.vstack((placed, (c[i, 0], c[i, 1], reach[i])))
+                i = first_box(
+                    *draws, line.tables, a, b, np.cos(th), np.sin(th), reach, n // _BOX_SHARE,
+                    *tests, placed, float(cfg.gap), to_path, float(cfg.path_clearance), free,
+                    t, float(cfg.wall_gap), ends, out_c, out_corners,
+                )  # fmt: skip
+            if i >= 0:
+                placed = np.vstack((placed, (out_c[0], out_c[1], reach[i])))
                 if cyl:
-                    circles.append((c[i, 0], c[i, 1], r[i]))
+                    circles.append((out_c[0], out_c[1], r[i]))
                 else:
-                    boxes.append(corners[0])  # the boxes that passed, in order
+                    boxes.append(out_corners.copy())
                 break
         else:
             if not strict:
@@ -255,6 +234,18 @@ class _CentreLine:
         self.last = seg.shape[0] - 1
         self.tangent = seg / np.maximum(seg_len, 1e-12)[:, None]
         self.normal = np.column_stack((-self.tangent[:, 1], self.tangent[:, 0]))
+        points = np.ascontiguousarray(centre, dtype=np.float64)
+        self.tables = (points, self.cum, self.tangent, self.normal, self.last)  # the kernels'
+
+    def draws(
+        self, rng: np.random.Generator, clearance: float, n: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The draws of :meth:`beside` for ``n`` candidates: arc length [m], distance off the
+        line [m] and the side (a uniform; < 0.5: left), in its order (the compiled placement
+        makes each candidate's point from them, the floats of :meth:`beside`)."""
+        s = rng.uniform(0.0, self.cum[-1], n)
+        off = rng.uniform(clearance, clearance + _REACH, n)
+        return s, off, rng.random(n)
 
     def beside(self, rng: np.random.Generator, clearance: float, n: int) -> np.ndarray:
         """``n`` candidate centres ``(n, 2)`` [m] beside the centre line: uniform in arc

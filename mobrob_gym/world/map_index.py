@@ -250,6 +250,8 @@ class IndexedFreeTest:
         walls = np.asarray(map.walls, dtype=np.float64).reshape(-1, 4)
         self._grid = SegmentGrid(walls, reach)
         self.reach = self._grid.reach
+        # what the compiled tests take (the arguments of _free_at after the point)
+        self.tables = (self._bounds, self._edges, self._slope, *self._bands, self._grid.tables)
 
     def __call__(self, points: np.ndarray, clearance: float = 0.0) -> np.ndarray:
         p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
