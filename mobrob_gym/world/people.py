@@ -56,7 +56,7 @@ import pymunk
 from mobrob_gym.config import check_in_range, check_nonneg, check_positive
 from mobrob_gym.world.map_geometry import point_segment_distance
 from mobrob_gym.world.map_model import Map, sample_free_points
-from mobrob_gym.world.people_kernels import walk_step
+from mobrob_gym.world.people_kernels import free_runs, walk_step
 from mobrob_gym.world.placement_kernels import FreeTest
 
 __all__ = ["COLLISION_PERSON", "People", "PeopleConfig"]
@@ -288,14 +288,21 @@ class People:
         out = np.empty((n, 2, g.size))
         if n == 0 or g.size == 0:
             return out
+        clear = cfg.radius + _OFFSET_STEP / 2  # margin for the points between the samples
+        # per person the offsets <= its lane; per grid point how many are free from the
+        # inside out (compiled: each row stops at its first blocked offset)
+        j_max = np.maximum(np.searchsorted(offs, self.lane + 1e-9), 1)
+        runs = np.empty(g.size, dtype=np.int64)
         for si, side in enumerate((-1.0, 1.0)):
-            pts = p[:, None, :] + side * offs[None, :, None] * nrm[:, None, :]  # (G, J, 2)
-            clear = cfg.radius + _OFFSET_STEP / 2  # margin for the points between the samples
-            free = self._free(pts.reshape(-1, 2), clear).reshape(g.size, offs.size)
-            run = np.cumprod(free, axis=1)  # free from the inside out
+            if clear <= self._free.indexed_reach:
+                free_runs(p, nrm, offs, side, int(j_max.max()), self._free.indexed_tables,
+                          float(clear), runs)  # fmt: skip
+            else:
+                pts = p[:, None, :] + side * offs[None, :, None] * nrm[:, None, :]  # (G, J, 2)
+                free = self._free(pts.reshape(-1, 2), clear).reshape(g.size, offs.size)
+                runs = np.cumprod(free, axis=1).sum(axis=1)  # free from the inside out
             for i in range(n):
-                j_max = int(np.searchsorted(offs, self.lane[i] + 1e-9))  # offsets <= lane
-                count = run[:, : max(j_max, 1)].sum(axis=1)
+                count = np.minimum(runs, j_max[i])
                 raw = _OFFSET_STEP * np.maximum(count - 1, 0)
                 out[i, si] = np.maximum(_slope_limited(raw, g, 1.0, self.closed), 0.0)
         return out

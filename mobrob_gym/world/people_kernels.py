@@ -12,8 +12,30 @@ import math
 import numpy as np
 
 from mobrob_gym.jit import inline_kernel, kernel
+from mobrob_gym.world.map_index import _free_at
 
-__all__ = ["beside_step", "walk_step"]
+__all__ = ["beside_step", "free_runs", "walk_step"]
+
+
+@kernel
+def free_runs(p, nrm, offsets, side, n_max, free, clearance, out):  # pragma: no cover
+    """``out[g]``: how many of the points ``p[g] + (side * offsets[j]) * nrm[g]``, ``j = 0,
+    1, ...`` (at most ``n_max``) are free in a row from ``j = 0`` (``map_index._free_at`` at
+    ``clearance`` [m] through an ``IndexedFreeTest``'s ``tables``, ``free``): the lane
+    profiles' ``cumprod`` of the free tests summed over the first ``n_max`` offsets, the
+    same floats, each row's tests stopping at its first point that is not free."""
+    bounds, edges, slope, b_start, b_items, b_y0, b_inv, nb, grid = free
+    for g in range(p.shape[0]):
+        count = 0
+        for j in range(n_max):
+            o = side * offsets[j]
+            x = p[g, 0] + o * nrm[g, 0]
+            y = p[g, 1] + o * nrm[g, 1]
+            if not _free_at(x, y, bounds, edges, slope, b_start, b_items, b_y0, b_inv, nb,
+                            grid, clearance):  # fmt: skip
+                break
+            count += 1
+        out[g] = count
 
 
 @inline_kernel

@@ -90,6 +90,9 @@ class FreeTest:
         walls = np.asarray(map.walls, dtype=np.float64).reshape(-1, 4)
         self._rows = _segment_rows(walls) if walls.shape[0] else np.zeros((0, 5))
         self._indexed = IndexedFreeTest(map, reach=_INDEXED_REACH)
+        # the indexed test's tables, for compiled callers at clearances up to indexed_reach
+        self.indexed_reach = _INDEXED_REACH
+        self.indexed_tables = self._indexed.tables
 
     def __call__(self, points: np.ndarray, clearance: float = 0.0) -> np.ndarray:
         p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
