@@ -43,7 +43,7 @@ from mobrob_gym.config import check_finite, check_nonneg, check_positive
 from mobrob_gym.jit import kernel
 from mobrob_gym.paths.builders import polyline_path
 from mobrob_gym.paths.path import Path, Segment
-from mobrob_gym.paths.segments import ArcSegment, LineSegment
+from mobrob_gym.paths.segments import MIN_SEGMENT_LENGTH, ArcSegment, LineSegment
 
 __all__ = ["random_polyline_track", "random_track"]
 
@@ -163,6 +163,32 @@ class _ArcCandidate:
         return _columns(np.cos(a), np.sin(a), self._radius, self._cx, self._cy)
 
 
+class _LineCandidate:
+    """A drawn line before the bounds and clearance tests: the fields those tests read
+    (``length``, ``tx``, ``ty``, ``bbox()``, and the start for :func:`_line_points`), as
+    :class:`LineSegment` computes them, bit for bit, without its checks and arrays; a line
+    that :class:`LineSegment` would refuse is refused with its error.
+    :meth:`segment` builds the :class:`LineSegment` of an accepted one."""
+
+    __slots__ = ("_x0", "_x1", "_y0", "_y1", "length", "tx", "ty")
+
+    def __init__(self, x0: float, y0: float, x1: float, y1: float) -> None:
+        length = math.hypot(x1 - x0, y1 - y0)
+        if not (length >= MIN_SEGMENT_LENGTH and math.isfinite(length)):
+            LineSegment((x0, y0), (x1, y1))  # raises LineSegment's ValueError
+        self._x0, self._y0, self._x1, self._y1 = x0, y0, x1, y1
+        self.length = length
+        self.tx, self.ty = (x1 - x0) / length, (y1 - y0) / length
+
+    def bbox(self) -> tuple[float, float, float, float]:
+        """:meth:`LineSegment.bbox`."""
+        x0, y0, x1, y1 = self._x0, self._y0, self._x1, self._y1
+        return min(x0, x1), min(y0, y1), max(x0, x1), max(y0, y1)
+
+    def segment(self) -> LineSegment:
+        return LineSegment((self._x0, self._y0), (self._x1, self._y1))
+
+
 def _columns(c: np.ndarray, s: np.ndarray, scale: float, x0: float, y0: float) -> np.ndarray:
     """``(M, 2)``: the rows ``(x0 + scale * c, y0 + scale * s)`` [m] (``c``, ``s`` are
     overwritten)."""
@@ -176,7 +202,7 @@ def _columns(c: np.ndarray, s: np.ndarray, scale: float, x0: float, y0: float) -
     return out
 
 
-def _line_points(seg: LineSegment, u: np.ndarray) -> np.ndarray:
+def _line_points(seg: LineSegment | _LineCandidate, u: np.ndarray) -> np.ndarray:
     """``seg.point_at(u)`` at arc lengths ``u >= 0`` (M,) [m], bit for bit."""
     v = np.minimum(u, seg.length)  # the clip into [0, length] of u >= 0
     out = np.empty((v.shape[0], 2))
@@ -185,7 +211,9 @@ def _line_points(seg: LineSegment, u: np.ndarray) -> np.ndarray:
     return out
 
 
-def _inside(seg: Segment | _ArcCandidate, box: tuple[float, float, float, float]) -> bool:
+def _inside(
+    seg: Segment | _ArcCandidate | _LineCandidate, box: tuple[float, float, float, float]
+) -> bool:
     x0, y0, x1, y1 = seg.bbox()
     return x0 >= box[0] and y0 >= box[1] and x1 <= box[2] and y1 <= box[3]
 
@@ -267,12 +295,14 @@ def random_track(
     centre = (0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]))
     half = (0.5 * (box[2] - box[0]), 0.5 * (box[3] - box[1]))
 
-    def seg_samples(seg: Segment | _ArcCandidate) -> tuple[np.ndarray, np.ndarray]:
+    def seg_samples(
+        seg: Segment | _ArcCandidate | _LineCandidate,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The points every ``spacing`` along ``seg`` (its start excluded) and their local
         arc lengths: tested against the track so far, kept when ``seg`` is accepted."""
         m = max(1, math.ceil(seg.length / spacing))
         u = seg.length * np.arange(1, m + 1) / m
-        if isinstance(seg, LineSegment):
+        if isinstance(seg, _LineCandidate):
             return _line_points(seg, u), u
         return seg.point_at(u), u
 
@@ -289,18 +319,17 @@ def random_track(
         if tries > max_tries:
             raise _give_up("smooth track", length, bounds)
         remaining = length - total
-        seg: Segment | _ArcCandidate
+        seg: Segment | _ArcCandidate | _LineCandidate
         if not segs:
-            seg = LineSegment(
-                (x, y),
-                (
-                    x + min(lead_in, remaining) * math.cos(h),
-                    y + min(lead_in, remaining) * math.sin(h),
-                ),
+            seg = _LineCandidate(
+                x,
+                y,
+                x + min(lead_in, remaining) * math.cos(h),
+                y + min(lead_in, remaining) * math.sin(h),
             )
         elif segs[-1].kind == "arc" and rng.random() < p_line:
             ell = min(rng.uniform(*lines), remaining)
-            seg = LineSegment((x, y), (x + ell * math.cos(h), y + ell * math.sin(h)))
+            seg = _LineCandidate(x, y, x + ell * math.cos(h), y + ell * math.sin(h))
         else:
             radius = r_min * rng.uniform(*factors)
             # Near the edge of the box prefer turning towards its centre.
@@ -317,6 +346,8 @@ def random_track(
         if inside and far_enough(pts, total + u):
             if isinstance(seg, _ArcCandidate):  # the segment itself only once accepted
                 seg = ArcSegment.trusted_from_start(x, y, h, radius, turn)
+            elif isinstance(seg, _LineCandidate):
+                seg = seg.segment()
             states.append((x, y, h, total, len(samples)))
             segs.append(seg)
             x, y = (float(v) for v in seg.end)

@@ -112,7 +112,7 @@ def test_a_drawn_arc_is_tested_as_the_arc_segment_it_becomes():
     """random_track tests a drawn arc through _ArcCandidate and builds the ArcSegment only
     when the arc is accepted: length, bounding box and sample points must be the segment's,
     bit for bit, or the track would change; so must a line's samples (_line_points)."""
-    from mobrob_gym.paths.random_tracks import _ArcCandidate, _line_points
+    from mobrob_gym.paths.random_tracks import _ArcCandidate, _line_points, _LineCandidate
     from mobrob_gym.paths.segments import ArcSegment, LineSegment
 
     rng = np.random.default_rng(3)
@@ -133,6 +133,17 @@ def test_a_drawn_arc_is_tested_as_the_arc_segment_it_becomes():
         v = line.length * np.arange(1, m + 1) / m
         assert np.array_equal(_line_points(line, v), line.point_at(v))
         assert np.array_equal(_line_points(line, v + 1.0), line.point_at(v + 1.0))
+        # a drawn line is tested through _LineCandidate, the LineSegment built when accepted
+        end = (float(x) + radius * math.cos(h), float(y) + radius * math.sin(h))
+        cand_line = _LineCandidate(float(x), float(y), *end)
+        assert (cand_line.length, cand_line.tx, cand_line.ty) == (line.length, line.tx, line.ty)
+        assert cand_line.bbox() == line.bbox()
+        assert np.array_equal(_line_points(cand_line, v), line.point_at(v))
+        built = cand_line.segment()
+        assert built.start.tolist() == line.start.tolist()
+        assert built.end.tolist() == line.end.tolist()
+    with pytest.raises(ValueError, match="LineSegment"):  # LineSegment's refusal, kept
+        _LineCandidate(1.0, 2.0, 1.0, 2.0)
 
 
 def test_turn_range_is_checked_before_the_unchecked_arcs():
