@@ -113,7 +113,8 @@ def ring_edges(rings: Sequence[np.ndarray]) -> np.ndarray:
     """All edges ``(E, 4)`` of closed rings (last vertex joined to the first)."""
     if not rings:
         return np.zeros((0, 4))
-    return np.concatenate([np.hstack((r, np.roll(r, -1, axis=0))) for r in rings])
+    # each ring beside itself shifted by one vertex (np.roll's values, without its overhead)
+    return np.concatenate([np.hstack((r, np.concatenate((r[1:], r[:1])))) for r in rings])
 
 
 def inside_even_odd(points: np.ndarray, edges: np.ndarray) -> np.ndarray:

@@ -160,6 +160,13 @@ def _csr(ix0, ix1, iy0, iy1, nx: int, n_cells: int) -> tuple[np.ndarray, np.ndar
     return start, items
 
 
+def _region_edges(map: object) -> np.ndarray:
+    """``ring_edges(list(map.region))``: a :class:`~mobrob_gym.world.map_model.Map`'s own
+    copy (made when it was built, from the same rings), else made here."""
+    edges = getattr(map, "_region_edges", None)
+    return ring_edges(list(map.region)) if edges is None else edges
+
+
 class SegmentGrid:
     """Segments ``(S, 4)`` [m] bucketed for the nearest distance within ``reach`` [m] (see
     the module docstring); ``cell`` [m] the cells' side (coarser where the grid would exceed
@@ -240,7 +247,7 @@ class IndexedFreeTest:
     def __init__(self, map: object, reach: float = 0.5) -> None:
         self.map = map
         self._bounds = np.asarray(map.bounds, dtype=np.float64)
-        edges = np.ascontiguousarray(ring_edges(list(map.region)), dtype=np.float64)
+        edges = np.ascontiguousarray(_region_edges(map), dtype=np.float64)
         edges = edges.reshape(-1, 4)
         x1, y1, x2, y2 = edges.T
         dy = y2 - y1

@@ -18,8 +18,8 @@ import math
 import numpy as np
 
 from mobrob_gym.jit import kernel
-from mobrob_gym.world.map_geometry import _distance_to_segments, _segment_rows, ring_edges
-from mobrob_gym.world.map_index import IndexedFreeTest
+from mobrob_gym.world.map_geometry import _distance_to_segments, _segment_rows
+from mobrob_gym.world.map_index import IndexedFreeTest, _region_edges
 
 __all__ = ["FreeTest", "boxes_containing", "free_mask", "inside_boxes"]
 
@@ -82,7 +82,7 @@ class FreeTest:
     def __init__(self, map: object) -> None:
         self.map = map
         self._bounds = np.asarray(map.bounds, dtype=np.float64)
-        edges = np.ascontiguousarray(ring_edges(list(map.region)), dtype=np.float64)
+        edges = np.ascontiguousarray(_region_edges(map), dtype=np.float64)
         x1, y1, x2, y2 = edges.T
         dy = y2 - y1
         self._edges = edges

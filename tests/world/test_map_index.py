@@ -97,3 +97,27 @@ def test_all_free_is_the_groups_of_the_point_test(name, m):
         np.testing.assert_array_equal(test.all_free(groups, clearance), expected)
         assert 0 < expected.sum() < expected.size
     assert test.all_free(np.zeros((4, 0, 2))).all()
+
+
+def test_ring_edges_and_the_maps_own_copy_are_the_rolled_rings():
+    """ring_edges joins each ring to itself shifted by one vertex (np.roll's values), and the
+    free tests take a Map's copy made at construction: the same edges as built afresh."""
+    from mobrob_gym.paths import make_track
+    from mobrob_gym.world.map_geometry import ring_edges
+    from mobrob_gym.world.map_index import _region_edges
+    from mobrob_gym.world.maps import make_map
+
+    rng = np.random.default_rng(5)
+    rings = [rng.uniform(-3, 3, (k, 2)) for k in (3, 4, 17)]
+    want = np.concatenate([np.hstack((r, np.roll(r, -1, axis=0))) for r in rings])
+    np.testing.assert_array_equal(ring_edges(rings), want)
+    assert ring_edges([]).shape == (0, 4)
+    path = make_track("figure_eight", corridor=0.5)
+    for kind in ("corridor", "rooms"):
+        m = make_map(kind, path, np.random.default_rng(1), wall_distance=1.0)
+        np.testing.assert_array_equal(_region_edges(m), ring_edges(list(m.region)))
+
+    class Plain:  # not a Map: no copy of its own
+        region = tuple(rings)
+
+    np.testing.assert_array_equal(_region_edges(Plain()), want)
