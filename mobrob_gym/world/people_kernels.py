@@ -3,6 +3,10 @@
 :func:`beside_step` is the loop that :meth:`People._step_beside_numpy` writes with numpy (its
 reference in ``tests/world/test_people.py``): for a handful of people the numpy version is all
 call overhead (about 0.5 ms per control step), the loop a few microseconds.
+
+:func:`free_runs` counts, for the lane profiles that :class:`People` makes at reset, how many
+lane offsets are free in a row from the centre line out (the numpy free tests and ``cumprod``
+it replaced are the reference in ``tests/world/test_people_lanes.py``).
 """
 
 from __future__ import annotations
