@@ -3,6 +3,10 @@
 :func:`beside_step` is the loop that :meth:`People._step_beside_numpy` writes with numpy (its
 reference in ``tests/world/test_people.py``): for a handful of people the numpy version is all
 call overhead (about 0.5 ms per control step), the loop a few microseconds.
+
+:func:`free_runs` counts, for the lane profiles that :class:`People` makes at reset, how many
+lane offsets are free in a row from the centre line out (the numpy free tests and ``cumprod``
+it replaced are the reference in ``tests/world/test_people_lanes.py``).
 """
 
 from __future__ import annotations
@@ -12,8 +16,30 @@ import math
 import numpy as np
 
 from mobrob_gym.jit import inline_kernel, kernel
+from mobrob_gym.world.map_index import _free_at
 
-__all__ = ["beside_step", "walk_step"]
+__all__ = ["beside_step", "free_runs", "walk_step"]
+
+
+@kernel
+def free_runs(p, nrm, offsets, side, n_max, free, clearance, out):  # pragma: no cover
+    """``out[g]``: how many of the points ``p[g] + (side * offsets[j]) * nrm[g]``, ``j = 0,
+    1, ...`` (at most ``n_max``) are free in a row from ``j = 0`` (``map_index._free_at`` at
+    ``clearance`` [m] through an ``IndexedFreeTest``'s ``tables``, ``free``): the lane
+    profiles' ``cumprod`` of the free tests summed over the first ``n_max`` offsets, the
+    same floats, each row's tests stopping at its first point that is not free."""
+    bounds, edges, slope, b_start, b_items, b_y0, b_inv, nb, grid = free
+    for g in range(p.shape[0]):
+        count = 0
+        for j in range(n_max):
+            o = side * offsets[j]
+            x = p[g, 0] + o * nrm[g, 0]
+            y = p[g, 1] + o * nrm[g, 1]
+            if not _free_at(x, y, bounds, edges, slope, b_start, b_items, b_y0, b_inv, nb,
+                            grid, clearance):  # fmt: skip
+                break
+            count += 1
+        out[g] = count
 
 
 @inline_kernel

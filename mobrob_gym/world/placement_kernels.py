@@ -18,8 +18,8 @@ import math
 import numpy as np
 
 from mobrob_gym.jit import kernel
-from mobrob_gym.world.map_geometry import _distance_to_segments, _segment_rows, ring_edges
-from mobrob_gym.world.map_index import IndexedFreeTest
+from mobrob_gym.world.map_geometry import _distance_to_segments, _segment_rows
+from mobrob_gym.world.map_index import IndexedFreeTest, _region_edges
 
 __all__ = ["FreeTest", "boxes_containing", "free_mask", "inside_boxes"]
 
@@ -82,7 +82,7 @@ class FreeTest:
     def __init__(self, map: object) -> None:
         self.map = map
         self._bounds = np.asarray(map.bounds, dtype=np.float64)
-        edges = np.ascontiguousarray(ring_edges(list(map.region)), dtype=np.float64)
+        edges = np.ascontiguousarray(_region_edges(map), dtype=np.float64)
         x1, y1, x2, y2 = edges.T
         dy = y2 - y1
         self._edges = edges
@@ -90,6 +90,9 @@ class FreeTest:
         walls = np.asarray(map.walls, dtype=np.float64).reshape(-1, 4)
         self._rows = _segment_rows(walls) if walls.shape[0] else np.zeros((0, 5))
         self._indexed = IndexedFreeTest(map, reach=_INDEXED_REACH)
+        # the indexed test's tables, for compiled callers at clearances up to indexed_reach
+        self.indexed_reach = _INDEXED_REACH
+        self.indexed_tables = self._indexed.tables
 
     def __call__(self, points: np.ndarray, clearance: float = 0.0) -> np.ndarray:
         p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
