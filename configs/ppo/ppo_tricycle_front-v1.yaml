@@ -10,10 +10,13 @@
 # the validation tracks (configs/benchmark/validation.yaml, on the bare env); the benchmark
 # suites' tracks are the test set. Step budget: sized to <= 20 min on the 2-core machine
 # (docs/agents_v1.md: measured steps/s).
+# Start: behaviour cloning from the tuned stanley follower (agents/bc_init.py; the teacher
+# picked on the validation tracks, 16 MCL episodes: stanley 1.00 success, 0 collisions;
+# pid 0.94, pure_pursuit 0.88), then PPO with the followers' safety stop, forward speeds only.
 
 mobrob_gym/PathFollowTricycleFront-v1:
   n_envs: 8
-  n_timesteps: 1_000_000         # [steps]: the steered vehicles learn later; ~17 min at ~1,000 steps/s
+  n_timesteps: 200_000           # [steps] of PPO, after the 40k cloning steps (docs/agents_v1.md)
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
@@ -29,29 +32,31 @@ mobrob_gym/PathFollowTricycleFront-v1:
   normalize: "dict(norm_obs=True, norm_reward=True, clip_obs=10.0)"
   env_kwargs:
     localiser: mcl
-    # training only (the benchmark keeps v1's 10 s): a standstill or a rocking policy is
-    # 'lost' after 4 s without 0.1 m of progress, so creeping costs its -20 sooner
-    # (docs/agents_v1.md, "The tricycles")
-    episode: {stall_time: 4.0}
   env_wrapper:
     - agents.train_tracks.TrainingTrackMix:
         weights: {smooth: 1.0, tight: 1.0, corners: 1.0, figure_eight: 1.0}
+  # before the first rollout: fit the policy (mean, value, log_std) to the teacher driving
+  # the training envs with noise on its actions (agents/bc_init.py)
+  callback:
+    - agents.bc_init.BehaviourCloningInit:
+        teacher: stanley         # tuned for the vehicle (configs/baselines/tricycle_front.yaml)
+        steps: 40_000            # [steps] teacher-driven, all envs together
+        noise: 0.3               # [-] std of the noise on the executed action
+        epochs: 20
 
 # mobrob train's own keys (the zoo skips this section).
 mobrob:
   seed: 0                        # the zoo's is its --seed (default: random)
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
-  eval_freq: 50_000              # [steps]
+  eval_freq: 25_000              # [steps]
   eval_episodes: 2               # per validation cell
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
   # the followers' safety stop (baselines/safety.py, agents/safety_filter.py) on PPO's action,
   # in training and in every evaluation of the model (its .zip carries the switch), the
-  # followers' defaults; forward_only: the speed action maps onto forward speeds, (a + 1) / 2,
-  # so a new policy starts at half speed and cannot learn to rock about a standstill (250k
-  # steps, rear tricycle: validation success 0.5 and training success 0.76 with it, 0 and
-  # 0.00-0.03 without; docs/agents_v1.md)
+  # followers' defaults; forward_only: the speed action maps onto forward speeds, (a + 1) / 2
+  # (docs/agents_v1.md)
   safety_stop: {forward_only: true}
   # the belief ablation (agents/belief_ablation.py): uncomment to train the same policy with
   # the localiser's belief zeroed in its observation

@@ -1,6 +1,6 @@
 mobrob_gym/PathFollowTricycleFront-v1:
   n_envs: 8
-  n_timesteps: 1000000
+  n_timesteps: 200000
   policy: MlpPolicy
   n_steps: 256
   batch_size: 512
@@ -16,8 +16,6 @@ mobrob_gym/PathFollowTricycleFront-v1:
   normalize: dict(norm_obs=True, norm_reward=True, clip_obs=10.0)
   env_kwargs:
     localiser: mcl
-    episode:
-      stall_time: 4.0
   env_wrapper:
   - agents.train_tracks.TrainingTrackMix:
       weights:
@@ -25,10 +23,16 @@ mobrob_gym/PathFollowTricycleFront-v1:
         tight: 1.0
         corners: 1.0
         figure_eight: 1.0
+  callback:
+  - agents.bc_init.BehaviourCloningInit:
+      teacher: stanley
+      steps: 40000
+      noise: 0.3
+      epochs: 20
 mobrob:
   seed: 0
   eval_suite: configs/benchmark/validation.yaml
-  eval_freq: 50000
+  eval_freq: 25000
   eval_episodes: 2
   checkpoint_freq: 100000
   keep_checkpoints: 3
