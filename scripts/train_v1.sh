@@ -5,7 +5,9 @@
 # models/ppo_<vehicle>-v1/ (model.zip, best_model.zip, vecnormalize.pkl, config.yaml,
 # progress.csv, episodes.csv, evaluations.csv). Sized to <= 20 min each on the 2-core machine
 # when it is not shared (docs/agents_v1.md). PPO runs with the followers' safety stop
-# (mobrob.safety_stop in the configs). Run one at a time; --overwrite replaces a model
+# (mobrob.safety_stop in the configs); the Ackermann and front-tricycle runs start from a
+# behaviour-cloned follower (agents/bc_init.py: 40k teacher steps before the n_timesteps of
+# PPO). Run one at a time; --overwrite replaces a model
 # folder that is already there:
 #   scripts/train_v1.sh                  # all four, one after the other
 #   scripts/train_v1.sh ackermann        # one vehicle

@@ -130,14 +130,13 @@ def test_safety_stop_config_forms_and_errors() -> None:
         cfg.replace(safety_stop={"margin_m": 0.1})
 
 
-#: the v1 configs whose shipped model trained with the stop (the Ackermann car's retrainings
-#: with it did not learn within 1M steps: its shipped model and config are the ones without)
-WITH_STOP = ("differential", "tricycle_front", "tricycle_rear")
+#: the v1 configs whose shipped model trained with the stop: all four (the Ackermann car's
+#: since its cloned start, agents/bc_init.py)
+WITH_STOP = ("ackermann", "differential", "tricycle_front", "tricycle_rear")
 
 
-def test_the_ackermann_config_is_its_shipped_model_s_without_the_stop() -> None:
-    assert sorted(V1) == sorted((*WITH_STOP, "ackermann"))
-    assert load_ppo_config(V1["ackermann"]).safety_params() is None
+def test_every_v1_config_trains_with_the_stop() -> None:
+    assert sorted(V1) == sorted(WITH_STOP)
 
 
 @pytest.mark.parametrize("vehicle", WITH_STOP)
