@@ -145,14 +145,14 @@ class BehaviourCloningInit(BaseCallback):
         verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
-        from baselines.registry import BASELINE_NAMES, _check_name
+        from baselines.registry import BASELINE_NAMES
+        from mobrob_gym.config import closest_key_hint
 
-        try:
-            _check_name(str(teacher))
-        except ValueError as exc:
+        if str(teacher) not in BASELINE_NAMES:
             raise UsageError(
-                f"BehaviourCloningInit: teacher: {exc} (one of {', '.join(BASELINE_NAMES)})"
-            ) from None
+                f"BehaviourCloningInit: teacher: unknown baseline {teacher!r}"
+                + closest_key_hint(str(teacher), BASELINE_NAMES)
+            )
         self.teacher = str(teacher)
         self.steps = _check_int("steps", steps, 1)
         self.noise = _check_float("noise", noise, 0.0, 2.0)

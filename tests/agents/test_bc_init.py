@@ -112,7 +112,9 @@ def test_labels_invert_the_forward_only_mapping() -> None:
 def test_tiny_training_with_the_callback_runs_and_saves(tmp_path) -> None:
     from agents.train import train
 
-    entry = {"agents.bc_init.BehaviourCloningInit": {**SMALL, "steps": 200, "epochs": 2}}
+    # one DAgger round too: the fitted student drives, the teacher labels
+    bc = {**SMALL, "steps": 200, "epochs": 2, "dagger_rounds": 1}
+    entry = {"agents.bc_init.BehaviourCloningInit": bc}
     cfg = tiny(load_ppo_config(V1_CONFIGS["ackermann"]), safety_stop=FORWARD, callback=[entry])
     result = train(cfg, tmp_path / "run")
     run = tmp_path / "run"
@@ -122,10 +124,12 @@ def test_tiny_training_with_the_callback_runs_and_saves(tmp_path) -> None:
     assert "BehaviourCloningInit" in (run / "config.yaml").read_text()
     header = (run / "progress.csv").read_text().splitlines()[0]
     assert "bc/actor_mse" in header and "bc/env_steps" in header
+    assert "bc/success_round1" in header  # the DAgger round ran
 
 
 def test_bad_settings_name_the_key() -> None:
-    with pytest.raises(UsageError, match=r"teacher: unknown controller 'pure_persuit'.*pursuit"):
+    hint = r"teacher: unknown baseline 'pure_persuit'; did you mean 'pure_pursuit'"
+    with pytest.raises(UsageError, match=hint):
         BehaviourCloningInit(teacher="pure_persuit")
     with pytest.raises(UsageError, match=r"noise must be in \[0.0, 2.0\] \[-\], got -0.1"):
         BehaviourCloningInit(noise=-0.1)
