@@ -6,6 +6,8 @@
 # reports/belief_ablation_<vehicle>/summary.md. 3 seeds x 2 trainings of ~17 min each: about
 # 1 h 45 min per vehicle on the 2-core machine.
 #   scripts/belief_ablation_v1.sh ackermann                     # seeds 0 1 2
+#   scripts/belief_ablation_v1.sh differential --config configs/ppo/ppo_differential_scratch-v1.yaml
+#       # PPO from scratch: the study of 2026-12-18 (docs/agents_v1.md); a later --config wins
 #   scripts/belief_ablation_v1.sh ackermann --seeds 0 1 2 3 4
 #   scripts/belief_ablation_v1.sh differential --n-timesteps 4096 --episodes 1 --out /tmp/x  # smoke
 # One process per seed (resumable: trained runs and their evaluations are kept), then collect:

@@ -1,19 +1,16 @@
-# PPO for differential on the v1 world (PathFollow-v1, its default config: MCL, the realistic world): a
-# genuine rl-baselines3-zoo file, which
-#   python -m rl_zoo3.train --algo ppo --env mobrob_gym/PathFollow-v1 --gym-packages mobrob_gym \
-#     -conf configs/ppo/ppo_differential-v1.yaml
-# trains as it is; `mobrob train` reads its `mobrob:` section too (scripts/train_v1.sh has the
-# committed command: output models/ppo_differential-v1/). Hyperparameters as configs/ppo/ppo_default.yaml.
-# Training tracks: the env's own random tracks replaced at every reset by the training track
-# mix (agents/train_tracks.py: smooth, tight bends at the vehicle's turning limit, corners,
-# self-crossing figure-eights of random asymmetric lobes); the best checkpoint is picked on
-# the validation tracks (configs/benchmark/validation.yaml, on the bare env); the benchmark
-# suites' tracks are the test set. Step budget: sized to <= 20 min on the 2-core machine
-# (docs/agents_v1.md: measured steps/s).
+# PPO for the differential robot on the v1 world (PathFollow-v1, its default config), started
+# by behaviour cloning from the tuned pure_pursuit follower (agents/bc_init.py); the shipped
+# model models/ppo_differential-v1/ (scripts/train_v1.sh differential). The same
+# hyperparameters, track mix, safety stop and forward speeds as ppo_differential_scratch-v1.yaml
+# (PPO from scratch, 400k steps: the belief ablation's config). The teacher picked on the
+# validation tracks (16 MCL episodes: pure_pursuit, pid, stanley, stop_turn_go all 1.00
+# success and no collision; pure_pursuit the highest return, 110.4). Trains with
+#   mobrob train --config configs/ppo/ppo_differential-v1.yaml --runs-dir models --name ppo_differential-v1
+# (docs/agents_v1.md, "PPO from a cloned follower").
 
 mobrob_gym/PathFollow-v1:
   n_envs: 8
-  n_timesteps: 400_000           # [steps]: ~7 min at ~1,000 steps/s (first success at ~350k)
+  n_timesteps: 200_000           # [steps] of PPO, after the 40k cloning steps
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
@@ -32,13 +29,19 @@ mobrob_gym/PathFollow-v1:
   env_wrapper:
     - agents.train_tracks.TrainingTrackMix:
         weights: {smooth: 1.0, tight: 1.0, corners: 1.0, figure_eight: 1.0}
+  callback:
+    - agents.bc_init.BehaviourCloningInit:
+        teacher: pure_pursuit    # tuned for the vehicle (configs/baselines/differential.yaml)
+        steps: 40_000            # [steps] teacher-driven, all envs together
+        noise: 0.3               # [-] std of the noise on the executed action
+        epochs: 20
 
 # mobrob train's own keys (the zoo skips this section).
 mobrob:
   seed: 0                        # the zoo's is its --seed (default: random)
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
-  eval_freq: 50_000              # [steps]
+  eval_freq: 25_000              # [steps]
   eval_episodes: 2               # per validation cell
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3

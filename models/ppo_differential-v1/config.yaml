@@ -1,6 +1,6 @@
 mobrob_gym/PathFollow-v1:
   n_envs: 8
-  n_timesteps: 400000
+  n_timesteps: 200000
   policy: MlpPolicy
   n_steps: 256
   batch_size: 512
@@ -23,10 +23,16 @@ mobrob_gym/PathFollow-v1:
         tight: 1.0
         corners: 1.0
         figure_eight: 1.0
+  callback:
+  - agents.bc_init.BehaviourCloningInit:
+      teacher: pure_pursuit
+      steps: 40000
+      noise: 0.3
+      epochs: 20
 mobrob:
   seed: 0
   eval_suite: configs/benchmark/validation.yaml
-  eval_freq: 50000
+  eval_freq: 25000
   eval_episodes: 2
   checkpoint_freq: 100000
   keep_checkpoints: 3

@@ -22,10 +22,14 @@ from agents.ppo_config import build_ppo_kwargs, load_ppo_config
 from agents.suite import repo_root
 from agents.train_tracks import TrainingTrackMix
 
+SCRATCH = repo_root() / "configs" / "ppo" / "ppo_differential_scratch-v1.yaml"
 
-@pytest.mark.parametrize("vehicle", sorted(V1_CONFIGS))
-def test_v1_configs_load_and_use_the_track_mix(vehicle: str) -> None:
-    cfg = load_ppo_config(V1_CONFIGS[vehicle])
+
+@pytest.mark.parametrize("path", [*(V1_CONFIGS[v] for v in sorted(V1_CONFIGS)), SCRATCH],
+                         ids=[*sorted(V1_CONFIGS), "differential_scratch"])  # fmt: skip
+def test_v1_configs_load_and_use_the_track_mix(path) -> None:
+    cfg = load_ppo_config(path)
+    vehicle = next(v for v in V1_CONFIGS if f"ppo_{v}" in path.name)
     assert cfg.env_id == mobrob_gym.V1_VEHICLE_ENV_IDS[vehicle]
     assert cfg.eval_freq > 0 and cfg.eval_suite.endswith("validation.yaml")
     assert cfg.zero_obs_fields is None  # the full model; the ablation sets it
@@ -33,6 +37,11 @@ def test_v1_configs_load_and_use_the_track_mix(vehicle: str) -> None:
     assert isinstance(wrapped, TrainingTrackMix)
     assert set(wrapped.weights) == {"smooth", "tight", "corners", "figure_eight"}
     wrapped.close()
+    callbacks = str(cfg.callback or "")
+    # three shipped configs start from a cloned follower; the rear tricycle's and the
+    # ablation's run PPO from scratch
+    cloned = path != SCRATCH and vehicle in ("differential", "tricycle_front", "ackermann")
+    assert ("bc_init.BehaviourCloningInit" in callbacks) == cloned
 
 
 def test_track_mix_resets_the_env_on_its_track() -> None:

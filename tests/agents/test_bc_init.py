@@ -146,23 +146,3 @@ def test_bad_settings_name_the_key() -> None:
     cb.init_callback(_model())
     with pytest.raises(UsageError, match="teacher 'stop_turn_go'"):
         cb.on_training_start({}, {})
-
-
-def test_the_cloned_differential_trial_model_matches_its_config() -> None:
-    """models/ppo_differential_bc-v1/ (configs/ppo/ppo_differential_bc-v1.yaml)."""
-    import gymnasium as gym
-
-    from agents.policies import load_agent
-    from agents.ppo_config import ppo_config_to_yaml
-    from agents.suite import repo_root
-
-    run = repo_root() / "models" / "ppo_differential_bc-v1"
-    if not (run / "model.zip").is_file():
-        pytest.skip(f"{run} is not trained")
-    committed = load_ppo_config(repo_root() / "configs" / "ppo" / "ppo_differential_bc-v1.yaml")
-    assert ppo_config_to_yaml(load_ppo_config(run / "config.yaml")) == ppo_config_to_yaml(committed)
-    env = gym.make(committed.env_id)
-    obs, _ = env.reset(seed=0)
-    action, _ = load_agent(str(run)).policy_for(env).predict(obs, deterministic=True)
-    assert env.action_space.contains(np.asarray(action, dtype=np.float32))
-    env.close()

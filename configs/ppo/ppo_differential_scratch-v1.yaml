@@ -1,15 +1,23 @@
-# PPO for the differential robot on the v1 world (PathFollow-v1, its default config), started
-# by behaviour cloning from the tuned pure_pursuit follower (agents/bc_init.py): a trial
-# beside ppo_differential-v1.yaml (which trains the shipped model from scratch), with the
-# same hyperparameters, track mix, safety stop and forward speeds. The teacher picked on the
-# validation tracks (16 MCL episodes: pure_pursuit, pid, stanley, stop_turn_go all 1.00
-# success and no collision; pure_pursuit the highest return, 110.4). Trains with
-#   mobrob train --config configs/ppo/ppo_differential_bc-v1.yaml --runs-dir <dir> --name <name>
-# (docs/agents_v1.md, "PPO from a cloned follower").
+# PPO from scratch for differential on the v1 world (PathFollow-v1, its default config: MCL, the
+# realistic world): the shipped model until 2026-12-18 and the belief ablation's config
+# (docs/agents_v1.md; the shipped model now starts from a cloned follower:
+# ppo_differential-v1.yaml). A genuine rl-baselines3-zoo file, which
+#   python -m rl_zoo3.train --algo ppo --env mobrob_gym/PathFollow-v1 --gym-packages mobrob_gym \
+#     -conf configs/ppo/ppo_differential_scratch-v1.yaml
+# trains as it is; `mobrob train` reads its `mobrob:` section too. The ablation:
+#   python -m agents.belief_ablation --config configs/ppo/ppo_differential_scratch-v1.yaml \
+#     --out reports/belief_ablation_differential     # seeds 0 1 2
+# Hyperparameters as configs/ppo/ppo_default.yaml.
+# Training tracks: the env's own random tracks replaced at every reset by the training track
+# mix (agents/train_tracks.py: smooth, tight bends at the vehicle's turning limit, corners,
+# self-crossing figure-eights of random asymmetric lobes); the best checkpoint is picked on
+# the validation tracks (configs/benchmark/validation.yaml, on the bare env); the benchmark
+# suites' tracks are the test set. Step budget: sized to <= 20 min on the 2-core machine
+# (docs/agents_v1.md: measured steps/s).
 
 mobrob_gym/PathFollow-v1:
   n_envs: 8
-  n_timesteps: 200_000           # [steps] of PPO, after the 40k cloning steps
+  n_timesteps: 400_000           # [steps]: ~7 min at ~1,000 steps/s (first success at ~350k)
   policy: MlpPolicy
   n_steps: 256                   # per env per rollout [steps] -> 2048 per update
   batch_size: 512
@@ -28,19 +36,13 @@ mobrob_gym/PathFollow-v1:
   env_wrapper:
     - agents.train_tracks.TrainingTrackMix:
         weights: {smooth: 1.0, tight: 1.0, corners: 1.0, figure_eight: 1.0}
-  callback:
-    - agents.bc_init.BehaviourCloningInit:
-        teacher: pure_pursuit    # tuned for the vehicle (configs/baselines/differential.yaml)
-        steps: 40_000            # [steps] teacher-driven, all envs together
-        noise: 0.3               # [-] std of the noise on the executed action
-        epochs: 20
 
 # mobrob train's own keys (the zoo skips this section).
 mobrob:
   seed: 0                        # the zoo's is its --seed (default: random)
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
-  eval_freq: 25_000              # [steps]
+  eval_freq: 50_000              # [steps]
   eval_episodes: 2               # per validation cell
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
