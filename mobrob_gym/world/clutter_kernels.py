@@ -33,6 +33,7 @@ import numpy as np
 from mobrob_gym.jit import inline_kernel, kernel
 from mobrob_gym.world.map_geometry import _distance_to_segments
 from mobrob_gym.world.map_index import _cell_of, _free_at, _nearest_sq
+from mobrob_gym.world.placement_kernels import contains_any
 
 __all__ = ["first_box", "first_cylinder"]
 
@@ -103,26 +104,6 @@ def first_cylinder(  # pragma: no cover - compiled
     return -1
 
 
-@inline_kernel
-def _contains_any(points, corners, i):  # pragma: no cover - compiled
-    """Does any of ``points`` (P, 2) lie strictly inside box ``corners[i]`` (4, 2)?"""
-    for q in range(points.shape[0]):
-        px = points[q, 0]
-        py = points[q, 1]
-        inside = True
-        for j in range(4):
-            n = (j + 1) % 4
-            ex = corners[i, n, 0] - corners[i, j, 0]
-            ey = corners[i, n, 1] - corners[i, j, 1]
-            cross = ex * (py - corners[i, j, 1]) - ey * (px - corners[i, j, 0])
-            if not cross > 0.0:
-                inside = False
-                break
-        if inside:
-            return True
-    return False
-
-
 _SX = (-0.5, 0.5, 0.5, -0.5)  # a box's corners along its heading, in sides [-]
 _SY = (-0.5, -0.5, 0.5, 0.5)  # and across it [-]
 
@@ -174,7 +155,7 @@ def first_box(  # pragma: no cover - compiled
                     break
             if not ok:
                 break
-        if not ok or _contains_any(ends, corners, 0) or _contains_any(centre, corners, 0):
+        if not ok or contains_any(ends, corners, 0) or contains_any(centre, corners, 0):
             continue
         for j in range(4):  # the box's edges as _segment_rows' rows
             n = (j + 1) % 4

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from mobrob_gym.jit import kernel
+from mobrob_gym.jit import inline_kernel, kernel
 from mobrob_gym.world.map_geometry import _distance_to_segments, _segment_rows
 from mobrob_gym.world.map_index import IndexedFreeTest, _region_edges
 
@@ -50,28 +50,33 @@ def free_mask(p, bounds, edges, slope, rows, clearance, out):  # pragma: no cove
         out[i] = ok
 
 
+@inline_kernel
+def contains_any(points, corners, k):  # pragma: no cover - compiled
+    """Does any of ``points`` (P, 2) lie strictly inside box ``corners[k]`` (4, 2) (convex,
+    counter-clockwise: left of all four edges)?"""
+    for q in range(points.shape[0]):
+        px = points[q, 0]
+        py = points[q, 1]
+        inside = True
+        for j in range(4):
+            n = (j + 1) % 4
+            ex = corners[k, n, 0] - corners[k, j, 0]
+            ey = corners[k, n, 1] - corners[k, j, 1]
+            cross = ex * (py - corners[k, j, 1]) - ey * (px - corners[k, j, 0])
+            if not cross > 0.0:
+                inside = False
+                break
+        if inside:
+            return True
+    return False
+
+
 @kernel
 def inside_boxes(points, corners, out):  # pragma: no cover - compiled
     """``out[k]``: does any of ``points`` (P, 2) lie strictly inside box ``k`` of ``corners``
-    (K, 4, 2) (convex, counter-clockwise: left of all four edges)?"""
+    (K, 4, 2) (:func:`contains_any`)?"""
     for k in range(corners.shape[0]):
-        found = False
-        for q in range(points.shape[0]):
-            px = points[q, 0]
-            py = points[q, 1]
-            inside = True
-            for j in range(4):
-                n = (j + 1) % 4
-                ex = corners[k, n, 0] - corners[k, j, 0]
-                ey = corners[k, n, 1] - corners[k, j, 1]
-                cross = ex * (py - corners[k, j, 1]) - ey * (px - corners[k, j, 0])
-                if not cross > 0.0:
-                    inside = False
-                    break
-            if inside:
-                found = True
-                break
-        out[k] = found
+        out[k] = contains_any(points, corners, k)
 
 
 class FreeTest:
