@@ -9,6 +9,7 @@ import io
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -30,6 +31,19 @@ __all__ = [
 ]
 
 _COLOURS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+
+def _colour(k: int, n: int) -> Any:
+    """Agent ``k`` of ``n``'s line colour: the default cycle, or tab20 when it has too few
+    colours for every agent to get its own."""
+    if n <= len(_COLOURS):
+        return _COLOURS[k % len(_COLOURS)]
+    return plt.get_cmap("tab20")(k % 20)
+
+
+def _legend_outside(ax: plt.Axes) -> None:
+    """The legend right of the axes, where it hides no line (``_save`` crops to it)."""
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
 
 
 def safe_name(text: str) -> str:
@@ -78,7 +92,7 @@ def plot_trajectories(results: Sequence[EvalResult], out_dir: Path) -> list[Path
                         label="reference path",
                     )
                 drawn_scene = True
-            c = _COLOURS[k % len(_COLOURS)]
+            c = _colour(k, len(results))
             ax.plot(
                 tr.true_pose[:, 0], tr.true_pose[:, 1], color=c, lw=1.6, label=f"{r.agent} (true)"
             )
@@ -94,7 +108,7 @@ def plot_trajectories(results: Sequence[EvalResult], out_dir: Path) -> list[Path
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_title(f"Trajectories: {cell} (seed {results[0].suite.base_seed})")
-        ax.legend(fontsize=7, loc="best")
+        _legend_outside(ax)
         paths.append(_save(fig, out_dir / f"trajectories_{safe_name(cell)}.png"))
     return paths
 
@@ -110,7 +124,7 @@ def plot_cross_track(results: Sequence[EvalResult], out_dir: Path) -> list[Path]
                 ax.plot(
                     tr.time,
                     tr.cross_track_error,
-                    color=_COLOURS[k % len(_COLOURS)],
+                    color=_colour(k, len(results)),
                     lw=1.2,
                     label=r.agent,
                 )
@@ -118,7 +132,7 @@ def plot_cross_track(results: Sequence[EvalResult], out_dir: Path) -> list[Path]
         ax.set_xlabel("time [s]")
         ax.set_ylabel("cross-track error [m]")
         ax.set_title(f"Cross-track error: {cell}")
-        ax.legend(fontsize=7, loc="best")
+        _legend_outside(ax)
         paths.append(_save(fig, out_dir / f"cross_track_{safe_name(cell)}.png"))
     return paths
 
@@ -130,7 +144,7 @@ def plot_success_bars(results: Sequence[EvalResult], out_dir: Path) -> Path:
     ax.bar(
         x,
         [r.overall["success_rate"] for r in results],
-        color=[_COLOURS[k % len(_COLOURS)] for k in range(len(results))],
+        color=[_colour(k, len(results)) for k in range(len(results))],
     )
     for k, r in enumerate(results):
         cell_rates = [m["success_rate"] for m in r.cells.values()]
