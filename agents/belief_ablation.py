@@ -223,11 +223,9 @@ def run_ablation(
         for variant, zero in (("full", None), ("ablated", tuple(fields))):
             run_dir = out / "runs" / f"{variant}_s{seed}"
             cfg = base.replace(seed=int(seed), zero_obs_fields=zero)
-            if overwrite or not (run_dir / "model.zip").is_file():
+            retrained = overwrite or not (run_dir / "model.zip").is_file()
+            if retrained:
                 train(cfg, run_dir, overwrite=True)
-                retrained = True
-            else:
-                retrained = False
             agent = None
             locs = ("mcl", "oracle") if variant == "full" else ("mcl",)
             for loc in locs:

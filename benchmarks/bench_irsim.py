@@ -21,7 +21,6 @@ only the environments' own ``step``/``reset`` calls are timed. Printed: each one
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import statistics
 import tempfile
@@ -79,7 +78,6 @@ def make_irsim(folder: Path) -> Any:
         ) from exc
     path = folder / "bench_irsim_world.yaml"
     path.write_text(WORLD_YAML)
-    logging.getLogger("matplotlib").setLevel(logging.ERROR)
     return irsim.make(str(path), headless=True, log_level="ERROR")
 
 
