@@ -212,6 +212,17 @@ class MclConfig:
     # average, as a tracking start seeds it (v0). Needs the scan model; tracking starts and
     # kidnaps are not affected
     global_fit_fraction: float = 0.0  # [-] in [0, 1]
+    # after a global start, this share of each augmented-MCL injection is drawn about the
+    # belief instead of over the map (a local re-spread: each pose a draw from the weighted
+    # particles plus Gaussian noise of std respread_xy, respread_xy, respread_heading). The
+    # cloud that wins a global start has collapsed onto the few particles nearest the truth,
+    # typically 0.1-0.25 m off and as narrow as a tracking cloud; the local draws put
+    # particles where the scan can pull it (docs/theory.md 5.10). The count scales with
+    # augmented MCL's fit deficit (1 - w_fast / w_slow). 0: every injected particle over the
+    # map (v0). Tracking starts (and so kidnaps) never re-spread
+    global_respread: float = 0.0  # [-] in [0, 1]
+    respread_xy: float = 0.2  # [m] position std of a re-spread pose about its particle
+    respread_heading: float = 0.05  # [rad] heading std of a re-spread pose
     motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
     sensors: SensorModelConfig = field(default_factory=SensorModelConfig)
     scan: LikelihoodFieldConfig = field(default_factory=LikelihoodFieldConfig)
@@ -262,6 +273,9 @@ class MclConfig:
         check_nonneg("free_space_clearance", self.free_space_clearance, "m")
         check_int("n_global", self.n_global, 0)
         check_in_range("global_fit_fraction", self.global_fit_fraction, 0.0, 1.0)
+        check_in_range("global_respread", self.global_respread, 0.0, 1.0)
+        check_positive("respread_xy", self.respread_xy, "m")
+        check_positive("respread_heading", self.respread_heading, "rad")
         if not isinstance(self.resample_with_measurement, bool):
             raise ValueError(
                 f"resample_with_measurement must be a bool, got {self.resample_with_measurement!r}"

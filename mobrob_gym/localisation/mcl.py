@@ -5,7 +5,7 @@ control step::
 
     predict(u):   [resample if due, with augmented-MCL injection / KLD count]  ->  motion
     update(z):    weights *= p(z | particle)      (log domain, normalised with logsumexp)
-    estimate():   summary of the weighted set     (belief.py rule)
+    estimate():   summary of the weighted set     (belief.py rule; mcl_estimate.py)
 
 Resampling is deferred to the start of the next :meth:`predict`, so :meth:`estimate` always
 summarises the weighted posterior and freshly injected random particles are weighted by a
@@ -47,7 +47,14 @@ measurement before any estimate sees them.
   an injection, which injects less often). The poses come from a pool of ``injection_pool``
   (64) drawn at once (i.i.d.: the same distribution), refilled when it runs short; with
   ``slot_pool`` > 0 (v1) the replaced slots come by Floyd's algorithm (compiled) from a pool
-  of that many uniforms, else from ``resampling.distinct_indexes`` per injection.
+  of that many uniforms, else from ``resampling.distinct_indexes`` per injection
+  (``injection.py``).
+- **Local re-spread after a global start** (``global_respread`` > 0): that share of each
+  injection is drawn about the weighted belief (a particle picked by weight plus noise of std
+  ``respread_xy``, ``respread_heading``) instead of over the map, from a global
+  :meth:`~MonteCarloLocaliser.reset` to the next reset (``injection.py``; ``docs/theory.md``
+  5.10): the cloud that wins a global start has collapsed onto particles 0.1-0.25 m off the
+  truth, and these give the scan something nearer to choose. Tracking starts never do it.
 - **KLD-sampling** (``kld.py``) when ``kld`` is on: the count adapts in ``[n_min, n_max]`` at
   each resampling.
 - **Global mode**: particles uniform over the map's free space (``n_max`` of them with KLD on,
@@ -98,19 +105,18 @@ from mobrob_gym.localisation.free_space import (
     supports_fast_sampling,
 )
 from mobrob_gym.localisation.gyro_odometry import GyroOdometry, encoder_forward, encoder_motion
+from mobrob_gym.localisation.injection import Injection
 from mobrob_gym.localisation.kld import kld_resample, upper_quantile
 from mobrob_gym.localisation.likelihood_field import LikelihoodField, cached_field
+from mobrob_gym.localisation.mcl_estimate import ParticleSummary
 from mobrob_gym.localisation.mcl_fused import FusedStep
 from mobrob_gym.localisation.mcl_kernels import (
-    cluster_summary,
     combine_normalise,
-    floyd_subset,
-    pose_stats,
     systematic_gather,
 )
 from mobrob_gym.localisation.mcl_weighting import joint_loglik, log_ema, temper
 from mobrob_gym.localisation.measurement import measurement_terms
-from mobrob_gym.localisation.resampling import distinct_indexes, get_resampler
+from mobrob_gym.localisation.resampling import get_resampler
 from mobrob_gym.localisation.scan_model import ScanLikelihood, converged, explained_fit
 from mobrob_gym.world.kinematics import propagate_noised
 
@@ -123,7 +129,7 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return v
 
 
-class MonteCarloLocaliser(FusedStep, Localiser):
+class MonteCarloLocaliser(FusedStep, Injection, ParticleSummary, Localiser):
     """Particle-filter localiser (see the module docstring).
 
     ``map`` needs ``walls``, ``bounds``, ``landmarks`` and ``free_space_sample(rng, n,
@@ -285,62 +291,6 @@ class MonteCarloLocaliser(FusedStep, Localiser):
             with np.errstate(divide="ignore"):
                 self._normalise(np.log(w))
 
-    def _uniform_free(self, n: int) -> np.ndarray:
-        if self.map is None:
-            raise ValueError("mcl: global mode and recovery need a map with free space")
-        clearance = self.config.free_space_clearance
-        try:
-            if self._sampler is not None:
-                xy = self._sampler.sample(self.rng, n)
-            else:
-                xy = np.asarray(self.map.free_space_sample(self.rng, n, clearance), np.float64)
-        except ValueError as err:
-            raise ValueError(
-                f"mcl: cannot draw {n} poses in the map's free space (clearance "
-                f"{clearance} [m]): {err}"
-            ) from err
-        if xy.shape != (n, 2) or not np.all(np.isfinite(xy)):
-            raise ValueError(
-                f"mcl: the map has no usable free space for global localisation (asked for "
-                f"{n} points with clearance {clearance} [m], got shape {xy.shape})"
-            )
-        th = self.rng.uniform(-math.pi, math.pi, n)
-        return np.column_stack([xy, th])
-
-    def _injected_poses(self, n: int) -> np.ndarray:
-        """``n`` poses uniform over the free space for augmented-MCL injection, served from a
-        pool of ``config.injection_pool`` drawn at once (i.i.d., so distributed as if each
-        were drawn when needed; one draw of free-space points costs about as much for 64 as
-        for one); refilled when it runs short, emptied at :meth:`reset`."""
-        if self._pool.shape[0] - self._pool_next < n:
-            try:
-                self._pool = self._uniform_free(max(n, self.config.injection_pool))
-            except ValueError:  # too little free space for a pool's draw budget: just n
-                self._pool = self._uniform_free(n)
-            self._pool_next = 0
-        i = self._pool_next
-        self._pool_next = i + n
-        return self._pool[i : i + n]
-
-    def _injection(self, n: int, k: int) -> tuple[np.ndarray, np.ndarray]:
-        """Augmented MCL's injection into a resampled set of ``n``: the ``k`` injected poses
-        (k, 3) (:meth:`_injected_poses`), then the distinct slots (k,) they replace, a
-        uniformly random k-subset of ``range(n)``: with ``config.slot_pool`` > 0 by
-        :func:`~mobrob_gym.localisation.mcl_kernels.floyd_subset` on ``k`` uniforms of a pool
-        of that many drawn at once (refilled when short, emptied at :meth:`reset`), else
-        ``resampling.distinct_indexes`` (draws per injection)."""
-        rows = self._injected_poses(k)
-        size = self.config.slot_pool
-        if size == 0:
-            return distinct_indexes(self.rng, n, k), rows
-        i = self._slot_next
-        if self._slot_u.shape[0] - i < k:
-            self._slot_u, i = self.rng.random(max(k, size)), 0
-        self._slot_next = i + k
-        slots = np.empty(k, dtype=np.int64)
-        floyd_subset(self._slot_u[i : i + k], n, slots)
-        return slots, rows
-
     def reset(
         self,
         pose: np.ndarray | None = None,
@@ -352,7 +302,9 @@ class MonteCarloLocaliser(FusedStep, Localiser):
         if check_mode(mode) == "global":
             self._set(self._uniform_free(cfg.n_max if cfg.kld else cfg.n_global or cfg.n_particles))
             self._log_slow = self._global_fit  # None: seeded by the first scan, as in tracking
+            self._respreading = cfg.global_respread > 0.0  # injection.py: about the belief too
         else:
+            self._respreading = False
             if pose is None:
                 raise ValueError("mcl: tracking mode needs a start pose (3,); or use mode='global'")
             p0, s = check_pose(pose), check_spread(spread)
@@ -513,69 +465,3 @@ class MonteCarloLocaliser(FusedStep, Localiser):
             return
         self._log_slow = log_ema(self._log_slow, log_avg, cfg.alpha_slow)
         self._log_fast = log_ema(self._log_fast, log_avg, cfg.alpha_fast)
-
-    # -- estimate ---------------------------------------------------------------------------
-    def estimate(self) -> Estimate:
-        if self._p is None:
-            return Estimate(np.zeros(3), np.zeros((3, 3)), 0.0, False)
-        if self._estimate is None:
-            pose, cov = self._summary()
-            self._estimate = self._estimate_of(pose, cov)
-        e = self._estimate
-        return Estimate(e.pose.copy(), e.cov.copy(), e.ess_fraction, e.valid)
-
-    def _estimate_of(self, pose: np.ndarray, cov: np.ndarray) -> Estimate:
-        """The :class:`Estimate` of the summary ``pose``, ``cov`` (invalid when degenerate or
-        not finite)."""
-        valid = (
-            not self._degenerate
-            and all(map(math.isfinite, pose.tolist()))
-            and all(map(math.isfinite, cov.ravel().tolist()))
-        )
-        return Estimate(pose, cov, self._ess / self._p.shape[0], bool(valid))
-
-    def _summary(self) -> tuple[np.ndarray, np.ndarray]:
-        """``belief.summarise(particles, weights, bounds, cluster_radius, cluster_heading)``'s
-        pose and covariance, the same floats, in at most two compiled calls
-        (:func:`~mobrob_gym.localisation.mcl_kernels.pose_stats`, then for a multimodal belief
-        :func:`~mobrob_gym.localisation.mcl_kernels.cluster_summary`); the unimodal test in
-        Python, as ``summarise`` writes it."""
-        p, w = self._p, self._w
-        if p.dtype != np.float64 or not p.flags.c_contiguous:
-            p = np.ascontiguousarray(p, dtype=np.float64)
-        mean, cov = np.empty(3), np.empty((3, 3))
-        pose_stats(p, w, mean, cov)
-        return self._summary_after_stats(p, w, mean, cov)
-
-    def _summary_after_stats(
-        self, p: np.ndarray, w: np.ndarray, mean: np.ndarray, cov: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_summary` from ``pose_stats``'s ``mean`` and ``cov`` of ``p``, ``w`` on."""
-        cfg = self.config
-        if not (all(map(math.isfinite, mean.tolist()))
-                and all(map(math.isfinite, cov.ravel().tolist()))):  # fmt: skip
-            return mean, cov
-        a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
-        major_var = 0.5 * (a + c) + math.sqrt(0.25 * (a - c) ** 2 + b * b)
-        if major_var <= cfg.cluster_radius**2 and cov[2, 2] <= cfg.cluster_heading**2:
-            return mean, cov
-        return self._cluster_summary(p, w, mean, cov)
-
-    def _cluster_summary(
-        self, p: np.ndarray, w: np.ndarray, mean: np.ndarray, cov: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """The heaviest cluster's ``mean`` and ``cov`` of a multimodal ``p``, ``w``, in place
-        (:func:`~mobrob_gym.localisation.mcl_kernels.cluster_summary`)."""
-        cfg = self.config
-        xmin, ymin, xmax, ymax = self._bounds()
-        cell = cfg.cluster_radius  # heaviest_cluster's grid
-        nx = max(1, math.ceil((xmax - xmin) / cell))
-        ny = max(1, math.ceil((ymax - ymin) / cell))
-        cluster_summary(p, w, xmin, ymin, nx, ny, cell, mean, cov)
-        return mean, cov
-
-    def _bounds(self) -> tuple[float, float, float, float]:
-        if self._map_bounds is not None:
-            return self._map_bounds
-        lo, hi = self._p[:, :2].min(axis=0), self._p[:, :2].max(axis=0)
-        return (float(lo[0]), float(lo[1]), float(hi[0]) + 1e-9, float(hi[1]) + 1e-9)

@@ -82,6 +82,15 @@ _REALISTIC: dict[str, Any] = {
         # people 12/20 -> 20/20 (seeds 0-19), 8/20 -> 20/20 (20-39), 20/20 (40-59);
         # bench_localisation --v1 (docs/localisation_results.md, the global part at the end)
         "global_fit_fraction": 0.95,
+        # after a global start, a quarter of each injection re-spread about the belief
+        # (std 0.2 m, 0.05 rad; injection.py) instead of over the map: the winning cloud had
+        # collapsed 0.1-0.25 m off the truth and stayed there 10-20 s, its 95 % ellipse
+        # holding the truth on 0.645 of the steps after convergence (RMSE 0.083 m); with it
+        # 0.991 (0.038 m), as the same runs started at the known pose (0.986, 0.031 m).
+        # Global localisation within 30 s 20/20 (seeds 0-19; share 0.5: 19/20, 1.0: 14/20,
+        # too few particles left over the map to leave a wrong room). Tracking starts and
+        # kidnaps never re-spread (bench_localisation --v1; docs/localisation_results.md)
+        "global_respread": 0.25,
         # injection's draws in larger pools (the same distribution; augmented MCL injects on
         # most v1 steps, ~25 of 300 particles, so a 64-pose pool refilled every other step)
         "injection_pool": 1024,
