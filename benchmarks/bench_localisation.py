@@ -7,6 +7,7 @@ Run::
     .venv/bin/python -m benchmarks.bench_localisation --seeds 20 --json out.json \\
         --markdown docs/localisation_results.md
     .venv/bin/python -m benchmarks.bench_localisation --v1 --seeds 10   # v1: rooms, 30 s
+    .venv/bin/python -m benchmarks.bench_localisation --v1 --seeds 40 --first-seed 20  # 20-59
 
 Every run is ``gym.make("mobrob_gym/PathFollow-v0", ...)`` on the ``figure_eight`` track
 (closed, ~21.3 m, looped) with the full pipeline: pymunk physics with wheel slip, encoder
@@ -37,9 +38,15 @@ Measurements (seed ``i`` = ``env.reset(seed=i)``; ``--seeds`` of them):
 ``--v1`` runs only 2 and 3 on ``mobrob_gym/PathFollow-v1`` (the realistic preset: people
 walking, unmapped clutter, the localiser's map off by the map error, the realistic scanner
 and gyro; MCL with the preset's parameters and 300 particles, a global start with the
-preset's ``n_global``, its ``w_slow`` seeded by ``global_fit_fraction``), with the v1
-deadlines:
-converged within 30 s, recovered within 30 s of a kidnapping at 20 s.
+preset's ``n_global``, its ``w_slow`` seeded by ``global_fit_fraction``, a share
+``global_respread`` of its injection re-spread about the belief), with the v1 deadlines:
+converged within 30 s, recovered within 30 s of a kidnapping at 20 s. Its global rows
+(:data:`V1_GLOBAL_CASES`): the preset, the preset without the re-spread, and the same runs
+started at the known pose (the reference). Both tables also say how honest the belief is
+once localised: on the steps from the convergence (or recovery) time to the end of the run,
+the share inside the reported 95 % ellipse (``bench_calibration.CHI2_95_2DOF``), the RMSE
+and the mean reported std along the ellipse's major axis. ``--first-seed`` moves the seeds
+(seeds kept out of tuning: ``--seeds 40 --first-seed 20``).
 
 The cost of an MCL update is measured by ``benchmarks/bench_mcl.py``.
 """
@@ -59,6 +66,7 @@ import gymnasium as gym
 import numpy as np
 
 import mobrob_gym  # noqa: F401  (registers the env ids)
+from benchmarks.bench_calibration import CHI2_95_2DOF, mahalanobis2
 from mobrob_gym.angles import wrap_angle
 from mobrob_gym.config import to_dict
 from mobrob_gym.localisation import Localiser, make_localiser
@@ -177,12 +185,25 @@ class SideBySide(Localiser):
 
 @dataclass
 class Trace:
-    """One run: times (T,) [s], true poses (T, 3) and each localiser's estimates (T, 3)."""
+    """One run: times (T,) [s], true poses (T, 3), each localiser's estimates (T, 3) and
+    reported position covariances (T, 2, 2) [m^2]."""
 
     t: np.ndarray
     true: np.ndarray
     est: dict[str, np.ndarray]
     bounds: tuple[float, float, float, float]  # the map's [m]
+    cov: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def inside_95(self, name: str) -> np.ndarray:
+        """Whether the true position lies in localiser ``name``'s reported 95 % ellipse
+        (T,) bool: the error's squared Mahalanobis distance under ``cov[:2, :2]`` at most
+        ``bench_calibration.CHI2_95_2DOF`` (5.991)."""
+        delta = self.est[name][:, :2] - self.true[:, :2]
+        return mahalanobis2(delta, self.cov[name]) <= CHI2_95_2DOF
+
+    def major_sd(self, name: str) -> np.ndarray:
+        """Localiser ``name``'s reported position std along its ellipse's major axis (T,) [m]."""
+        return np.sqrt(np.linalg.eigvalsh(self.cov[name])[:, -1])
 
     def pos_error(self, name: str) -> np.ndarray:
         """Position error (T,) [m] of localiser ``name``."""
@@ -248,14 +269,17 @@ def run_episode(
     t = np.empty(n)
     true = np.empty((n, 3))
     est = {name: np.empty((n, 3)) for name in names}
+    cov = {name: np.empty((n, 2, 2)) for name in names}
     for i in range(n):
         _, _, _, _, info = env.step(ctrl(env))
         t[i] = info["t"]
         true[i] = info["true_pose"]
         for name, loc in zip(names, locs, strict=True):
-            est[name][i] = loc.estimate().pose
+            e = loc.estimate()
+            est[name][i] = e.pose
+            cov[name][i] = e.cov[:2, :2]
     env.close()
-    return Trace(t, true, est, tuple(float(b) for b in ep.map.bounds))
+    return Trace(t, true, est, tuple(float(b) for b in ep.map.bounds), cov)
 
 
 def settle_time(t: np.ndarray, err: np.ndarray, t_from: float, deadline: float) -> float | None:
@@ -328,15 +352,22 @@ def measure_global(
     use_compass: bool = True,
     mcl: Mapping[str, Any] | None = None,
     env_id: str = ENV_ID,
+    mode: str = "global",
 ) -> dict[str, Any]:
-    """Global localisation: convergence time per seed; on a symmetric map, true vs mirror.
+    """Global localisation: convergence time per seed; on a symmetric map, true vs mirror;
+    and how honest the belief is once converged: on the steps from the convergence time to
+    the end of the run (``h.global_deadline + h.settle``), the count inside the reported
+    95 % ellipse, the sum of squared position errors and the sum of the reported std along
+    the ellipse's major axis (per run: ``n_after``, ``inside_after``, ``sse_after`` [m^2],
+    ``sd_after`` [m]; 0 steps when the run did not converge).
 
     ``mcl``: overrides of ``MclConfig`` (default: 300 particles, the rest as the env's
-    preset has it).
+    preset has it). ``mode`` "tracking": the same runs started at the known pose instead
+    (the reference for the coverage; they converge at once).
     """
     horizon = h.global_deadline + h.settle
     mcl = {"n_particles": 300, **(mcl or {})}
-    kw = _base(map=map_kind, start={"localiser_mode": "global"})
+    kw = _base(map=map_kind, start={"localiser_mode": mode})
     kw["localiser"] = {"name": "mcl", "mcl": mcl}
     kw["sensors"] = {**kw["sensors"], "use_compass": use_compass}
     rows = []
@@ -348,13 +379,19 @@ def measure_global(
         d = tr.est["primary"][:, :2] - mirror
         mirror_err = np.hypot(d[:, 0], d[:, 1])
         end = "true" if err[-1] < THRESHOLD else "mirror" if mirror_err[-1] < THRESHOLD else "lost"
+        t_converge = settle_time(tr.t, err, 0.0, h.global_deadline)
+        after = tr.t >= (math.inf if t_converge is None else t_converge) - 1e-9
         rows.append(
             {
                 "seed": seed,
-                "t_converge": settle_time(tr.t, err, 0.0, h.global_deadline),
+                "t_converge": t_converge,
                 "t_mirror": settle_time(tr.t, mirror_err, 0.0, h.global_deadline),
                 "final_error": float(err[-1]),
                 "end": end,
+                "n_after": int(after.sum()),
+                "inside_after": int(tr.inside_95("primary")[after].sum()),
+                "sse_after": float(np.sum(err[after] ** 2)),
+                "sd_after": float(np.sum(tr.major_sd("primary")[after])),
             }
         )
     tweaks = ", ".join(f"{k}={v}" for k, v in mcl.items() if k != "n_particles")
@@ -362,6 +399,7 @@ def measure_global(
         "map": map_kind,
         "use_compass": use_compass,
         "mcl": f"N={mcl['n_particles']}" + (f", {tweaks}" if tweaks else ""),
+        "mode": mode,
         "runs": rows,
     }
 
@@ -369,7 +407,9 @@ def measure_global(
 def measure_kidnap(
     seeds: Sequence[int], h: Horizons = FULL, map_kind: str = "rooms", env_id: str = ENV_ID
 ) -> dict[str, Any]:
-    """Kidnapped at ``h.kidnap_time``: recovery time of augmented and plain MCL, same runs."""
+    """Kidnapped at ``h.kidnap_time``: recovery time of augmented and plain MCL, same runs;
+    for augmented MCL also the steps after its recovery as :func:`measure_global` counts
+    them after convergence (``n_after``, ``inside_after``, ``sse_after``, ``sd_after``)."""
     horizon = h.kidnap_time + h.recovery + h.settle
     kw = _base(map=map_kind, scenario={"kidnap_time": h.kidnap_time})
     plain = {"name": "mcl", "mcl": {"n_particles": 300, "augmented": False}}
@@ -383,6 +423,13 @@ def measure_kidnap(
             err = tr.pos_error(name)
             row[f"{name}_before"] = float(err[i - 1])
             row[f"{name}_recover"] = settle_time(tr.t, err, float(tr.t[i]), h.recovery)
+        rec = row["augmented_recover"]
+        after = tr.t >= (math.inf if rec is None else float(tr.t[i]) + rec) - 1e-9
+        err = tr.pos_error("augmented")
+        row["n_after"] = int(after.sum())
+        row["inside_after"] = int(tr.inside_95("augmented")[after].sum())
+        row["sse_after"] = float(np.sum(err[after] ** 2))
+        row["sd_after"] = float(np.sum(tr.major_sd("augmented")[after]))
         rows.append(row)
     return {"map": map_kind, "runs": rows}
 
@@ -467,20 +514,36 @@ def table_tracking(results: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def after_convergence(runs: Sequence[Mapping[str, Any]]) -> tuple[float, float, float]:
+    """The 95 %-ellipse coverage, the position RMSE [m] and the mean reported major-axis
+    std [m] over the steps after convergence, pooled over the runs of
+    :func:`measure_global` (NaN when none converged)."""
+    n = sum(r.get("n_after", 0) for r in runs)
+    if n == 0:
+        return math.nan, math.nan, math.nan
+    inside = sum(r["inside_after"] for r in runs)
+    sd = sum(r["sd_after"] for r in runs) / n
+    return inside / n, math.sqrt(sum(r["sse_after"] for r in runs) / n), sd
+
+
 def table_global(results: Sequence[Mapping[str, Any]], deadline: float) -> str:
     lines = [
         f"| map | compass | MCL | converged to true pose within {deadline:.0f} s "
-        "| median time [s] | ended on true / mirror / neither |",
-        "|---|---|---|---|---|---|",
+        "| median time [s] | ended on true / mirror / neither "
+        "| after convergence: 95 % coverage (RMSE [m], mean sd [m]) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for res in results:
         runs = res["runs"]
         ends = [r["end"] for r in runs]
+        cover, err, sd = after_convergence(runs)
+        start = " (known start)" if res.get("mode") == "tracking" else ""
         lines.append(
-            f"| {res['map']} | {'on' if res['use_compass'] else 'off'} | {res['mcl']} | "
+            f"| {res['map']} | {'on' if res['use_compass'] else 'off'} | {res['mcl']}{start} | "
             f"{_frac([r['t_converge'] is not None for r in runs])} | "
             f"{_median([r['t_converge'] for r in runs])} | "
-            f"{ends.count('true')} / {ends.count('mirror')} / {ends.count('lost')} |"
+            f"{ends.count('true')} / {ends.count('mirror')} / {ends.count('lost')} | "
+            f"{cover:.3f} ({err:.3f}, {sd:.3f}) |"
         )
     return "\n".join(lines)
 
@@ -489,14 +552,17 @@ def table_kidnap(result: Mapping[str, Any], recovery: float) -> str:
     runs = result["runs"]
     lines = [
         f"| MCL | error before kidnap [m] | recovered within {recovery:.0f} s | "
-        "median recovery time [s] |",
-        "|---|---|---|---|",
+        "median recovery time [s] | after recovery: 95 % coverage (RMSE [m], mean sd [m]) |",
+        "|---|---|---|---|---|",
     ]
     for name in ("augmented", "plain"):
         rec = [r[f"{name}_recover"] for r in runs]
+        after = "-"
+        if name == "augmented" and "n_after" in runs[0]:
+            after = "{:.3f} ({:.3f}, {:.3f})".format(*after_convergence(runs))
         lines.append(
             f"| {name} | {_ms(_col(runs, f'{name}_before'))} | "
-            f"{_frac([t is not None for t in rec])} | {_median(rec)} |"
+            f"{_frac([t is not None for t in rec])} | {_median(rec)} | {after} |"
         )
     return "\n".join(lines)
 
@@ -605,22 +671,34 @@ def run_all(seeds: Sequence[int], h: Horizons, log: Callable[[str], None] = prin
     return rep
 
 
+# --v1's rows of the global table: (MclConfig overrides, start mode); the first is the preset
+V1_GLOBAL_CASES: tuple[tuple[dict[str, Any], str], ...] = (
+    ({}, "global"),
+    ({"global_respread": 0.0}, "global"),  # without the local re-spread (before it)
+    ({}, "tracking"),  # the same runs started at the known pose: the coverage's reference
+)
+
+
 def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = print) -> Report:
     """Global localisation and kidnap recovery on ``rooms`` in the v1 world
     (``V1_ENV_ID``: its realistic preset, people, clutter, map error; MCL as the preset runs
-    it, 300 particles tracking; a global start with the preset's ``n_global``)."""
+    it, 300 particles tracking; a global start with the preset's ``n_global``); the global
+    rows of :data:`V1_GLOBAL_CASES`."""
     rep = Report(list(seeds), h)
-    t = time.perf_counter()
-    g = measure_global("rooms", seeds, h, env_id=V1_ENV_ID)
     preset = LOCALISER_REALISM["realistic"]["mcl"]
-    n_global, fit = preset.get("n_global", 0), preset.get("global_fit_fraction", 0.0)
-    if n_global:  # the preset's global start keeps its own count
-        g["mcl"] += f" (global start: {n_global})"
-    if fit:  # and seeds augmented MCL's w_slow with a localised robot's fit
-        g["mcl"] += f", global_fit_fraction={fit}"
-    rep.global_.append(g)
-    rep.wall_s["global rooms v1"] = time.perf_counter() - t
-    log(f"  global rooms v1: {rep.wall_s['global rooms v1']:.0f} s")
+    for over, mode in V1_GLOBAL_CASES:
+        t = time.perf_counter()
+        g = measure_global("rooms", seeds, h, mcl=over, env_id=V1_ENV_ID, mode=mode)
+        if mode == "global":
+            named = {k: preset[k] for k in ("global_fit_fraction", "global_respread")
+                     if k in preset and k not in over}  # fmt: skip
+            if preset.get("n_global"):  # the preset's global start keeps its own count
+                g["mcl"] += f" (global start: {preset['n_global']})"
+            g["mcl"] += "".join(f", {k}={v}" for k, v in named.items())
+        rep.global_.append(g)
+        label = f"{mode} rooms v1 {over}"
+        rep.wall_s[label] = time.perf_counter() - t
+        log(f"  {label}: {rep.wall_s[label]:.0f} s")
     t = time.perf_counter()
     rep.kidnap = measure_kidnap(seeds, h, env_id=V1_ENV_ID)
     rep.wall_s["kidnap v1"] = time.perf_counter() - t
@@ -628,15 +706,20 @@ def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = 
     return rep
 
 
+def _seed_range(seeds: Sequence[int]) -> str:
+    return f"seed {seeds[0]}" if len(seeds) == 1 else f"seeds {seeds[0]}-{seeds[-1]}"
+
+
 def markdown_v1(rep: Report) -> str:
     """The tables of :func:`run_v1`."""
     h, n = rep.horizons, len(rep.seeds)
     return "\n".join([
-        f"### Global localisation, rooms map, v1 world, {n} seeds",
+        f"### Global localisation, rooms map, v1 world, {n} seeds ({_seed_range(rep.seeds)})",
         "",
         table_global(rep.global_, h.global_deadline),
         "",
-        f"### Kidnapping at {h.kidnap_time:.0f} s, rooms map, v1 world, {n} seeds, same runs",
+        f"### Kidnapping at {h.kidnap_time:.0f} s, rooms map, v1 world, {n} seeds "
+        f"({_seed_range(rep.seeds)}), same runs",
         "",
         table_kidnap(rep.kidnap, h.recovery),
     ]) + "\n"  # fmt: skip
@@ -647,6 +730,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--seeds", type=int, default=None, help="number of seeds (default 20)")
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds from this one (default 0)")
     ap.add_argument("--quick", action="store_true", help="3 seeds and shorter runs")
     ap.add_argument(
         "--v1", action="store_true", help="only global and kidnap on rooms, v1 world, 30 s"
@@ -659,9 +743,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         ap.error(f"--seeds must be >= 1, got {n}")
     h = V1 if args.v1 else QUICK if args.quick else FULL
     t = time.perf_counter()
-    print(f"localisation benchmark: {n} seeds, horizons {asdict(h)}", file=sys.stderr)
+    print(f"localisation benchmark: {n} seeds from {args.first_seed}, horizons {asdict(h)}",
+          file=sys.stderr)  # fmt: skip
     log = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
-    rep = run_v1(range(n), h, log) if args.v1 else run_all(range(n), h, log=log)
+    seeds = range(args.first_seed, args.first_seed + n)
+    rep = run_v1(seeds, h, log) if args.v1 else run_all(seeds, h, log=log)
     text = markdown_v1(rep) if args.v1 else rep.markdown()
     print(text)
     print(f"total wall time {time.perf_counter() - t:.0f} s", file=sys.stderr)

@@ -122,8 +122,13 @@ def test_v1_side_by_side_keeps_the_preset_and_the_gyro():
 
 def test_v1_global_and_kidnap_structure():
     rep = bl.run_v1([0], SHORT, log=lambda s: None)
-    (g,) = rep.global_
+    g, before, known = rep.global_  # the preset, without the re-spread, the known start
     assert g["map"] == "rooms" and len(g["runs"]) == 1
+    assert "global_respread=0.25" in g["mcl"] and "global_respread=0.0" in before["mcl"]
+    assert (g["mode"], before["mode"], known["mode"]) == ("global", "global", "tracking")
+    (ref,) = known["runs"]  # a known start: converged at once, its steps counted from there
+    assert ref["t_converge"] is not None and ref["t_converge"] < 0.5
+    assert 0 < ref["inside_after"] <= ref["n_after"]
     (run,) = rep.kidnap["runs"]
     assert run["jump"] > 1.0 and run["augmented_before"] < 0.3  # tracking before the kidnap
     text = bl.markdown_v1(rep)
