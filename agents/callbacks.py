@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import os
 import time
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -31,12 +33,15 @@ from agents.suite import BenchmarkSuite
 
 __all__ = [
     "CHECKPOINT_RE",
+    "SELECT_RULES",
     "EpisodeLogCallback",
     "HeldOutEvalCallback",
     "PeriodicCheckpointCallback",
     "ResumableCSVOutputFormat",
+    "check_select_by",
     "latest_checkpoint",
     "save_checkpoint",
+    "selection_score",
     "truncate_after",
 ]
 
@@ -61,30 +66,68 @@ class PeriodicCheckpointCallback(BaseCallback):
         return True
 
 
+#: Model-selection rules (``mobrob: {select_by: ...}``): the metrics a validation score
+#: compares, in order; a lower-is-better metric enters negated. ``success_xte``, the default,
+#: is the leaderboard's order; ``success_return`` breaks success ties by the mean return.
+SELECT_RULES: dict[str, tuple[tuple[str, int], ...]] = {
+    "success_xte": (("success_rate", 1), ("cross_track_rms", -1)),
+    "success_return": (("success_rate", 1), ("mean_return", 1)),
+}
+DEFAULT_SELECT_BY = "success_xte"
+
+
+def check_select_by(value: Any, where: str = "mobrob.select_by") -> str:
+    """``value`` if it names a rule of :data:`SELECT_RULES`, else a ValueError naming the key."""
+    if not isinstance(value, str) or value not in SELECT_RULES:
+        raise ValueError(
+            f"{where} must be one of {', '.join(SELECT_RULES)} (the model-selection rule: "
+            f"success rate, then lower cross-track RMS or higher mean return), got {value!r}"
+        )
+    return value
+
+
+def selection_score(metrics: Mapping[str, float], select_by: str) -> tuple[float, ...]:
+    """The validation score of ``metrics`` under the rule ``select_by`` (higher is better)."""
+    return tuple(sign * float(metrics[key]) for key, sign in SELECT_RULES[select_by])
+
+
 class HeldOutEvalCallback(BaseCallback):
     """Evaluate on a benchmark suite's held-out cells every ``freq`` env steps; keep the best.
 
-    The score is the leaderboard's order: success rate, then lower cross-track RMS. Every
+    The score is ``select_by``'s (:data:`SELECT_RULES`): by default the leaderboard's order,
+    success rate, then lower cross-track RMS; ``success_return``: success rate, then higher
+    mean return. A checkpoint replaces the best only if its score is strictly higher. Every
     evaluation uses the suite's fixed seeds, so scores compare across evaluations. The best
-    model goes to ``best_model.zip`` with its statistics in ``best_model_vecnormalize.pkl``;
-    each evaluation is appended to ``evaluations.csv`` and logged under ``eval/``.
+    model goes to ``best_model.zip`` with its statistics in ``best_model_vecnormalize.pkl``
+    and its metrics, the rule and its score in ``best.json``; each evaluation is appended to
+    ``evaluations.csv`` and logged under ``eval/``. On resume the best score is recomputed
+    from ``best.json``'s metrics; a ``best.json`` without the rule (written before the rule
+    existed) was picked by ``success_xte``, and one picked by another rule than
+    ``select_by`` raises a ValueError (its best would not be the rule's).
     """
 
-    def __init__(self, suite: BenchmarkSuite, run_dir: Path, freq: int) -> None:
+    def __init__(
+        self, suite: BenchmarkSuite, run_dir: Path, freq: int, select_by: str = DEFAULT_SELECT_BY
+    ) -> None:
         super().__init__()
         self.suite = suite
         self.run_dir = run_dir
         self.freq = freq
+        self.select_by = check_select_by(select_by)
         self._next = 0
         self.last_eval_step = -1
         self.seconds = 0.0  # wall time in evaluate_now, all calls [s]
-        self.best: tuple[float, float] | None = None
+        self.best: tuple[float, ...] | None = None
         best_file = run_dir / "best.json"
         if best_file.is_file():
-            import json
-
             data = json.loads(best_file.read_text())
-            self.best = (data["success_rate"], -data["cross_track_rms"])
+            stored = data.get("select_by", DEFAULT_SELECT_BY)
+            if stored != self.select_by:
+                raise ValueError(
+                    f"{best_file} was picked by select_by {stored!r}, but this run selects by "
+                    f"{self.select_by!r}: resume with the run's own mobrob.select_by"
+                )
+            self.best = selection_score(data, self.select_by)
 
     def _on_training_start(self) -> None:
         self._next = (int(self.model.num_timesteps) // self.freq + 1) * self.freq
@@ -107,14 +150,18 @@ class HeldOutEvalCallback(BaseCallback):
         for key, value in m.items():
             self.logger.record(f"eval/{key}", value)
         self.logger.dump(self.num_timesteps)
-        score = (m["success_rate"], -m["cross_track_rms"])
+        score = selection_score(m, self.select_by)
         if self.best is None or score > self.best:
             self.best = score
             vecnorm = self.model.get_vec_normalize_env()
             if vecnorm is not None:
                 atomic_save_pickle(vecnorm, self.run_dir / "best_model_vecnormalize.pkl")
             atomic_save_model(self.model, self.run_dir / "best_model.zip")
-            atomic_write_json(self.run_dir / "best.json", {"timesteps": self.num_timesteps, **m})
+            atomic_write_json(
+                self.run_dir / "best.json",
+                {"timesteps": self.num_timesteps, **m, "select_by": self.select_by,
+                 "score": list(score)},
+            )  # fmt: skip
         _append_csv(
             self.run_dir / "evaluations.csv",
             {"timesteps": self.num_timesteps, "time": time.time(), **m},

@@ -25,6 +25,8 @@ in a top-level ``mobrob:`` section, which the zoo never reads (it reads ``file[e
       keep_checkpoints: 5       # newest checkpoints kept [-]
       vec_env: dummy            # dummy | subproc (agents.vec)
       max_episode_steps: null   # a TimeLimit [steps] on top of the env's episode.time_limit
+      select_by: success_xte    # best checkpoint: success, then lower cross-track RMS;
+                                # success_return: success, then higher mean return
       mobrob_gym/PathFollowAckermann-v0: {eval_freq: 0}   # optional: one env id's overrides
 
 ``mobrob train`` reads the zoo's forms: the Python strings the zoo ``eval``-s
@@ -90,7 +92,7 @@ MOBROB_SECTION = "mobrob"
 #: mobrob train's own keys: in the ``mobrob:`` section, never in a zoo block.
 OWN_KEYS = ("seed", "eval_suite", "eval_freq", "eval_episodes", "checkpoint_freq",
             "keep_checkpoints", "vec_env", "max_episode_steps", "zero_obs_fields",
-            "safety_stop")  # fmt: skip
+            "safety_stop", "select_by")  # fmt: skip
 #: The zoo's keys of a block that are not PPO arguments.
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "policy_kwargs", "normalize", "env_kwargs",
             "monitor_kwargs", "env_wrapper", "vec_env_wrapper", "callback",
@@ -171,6 +173,8 @@ class PPOConfig:
     # the followers' safety stop on PPO's action (agents.safety_filter): true, a mapping of
     # baselines.safety.SafetyStopParams fields, or None/false (no filter)
     safety_stop: bool | Mapping[str, Any] | None = None
+    # the model-selection rule of the held-out evaluation (agents.callbacks.SELECT_RULES)
+    select_by: str = "success_xte"
 
     def __post_init__(self) -> None:
         if not isinstance(self.env_id, str) or not self.env_id:
@@ -199,6 +203,12 @@ class PPOConfig:
             safety_params(self.safety_stop, f"{where}: mobrob.safety_stop")  # validates
             if isinstance(self.safety_stop, Mapping):
                 object.__setattr__(self, "safety_stop", dict(self.safety_stop))
+        from agents.callbacks import check_select_by
+
+        try:
+            check_select_by(self.select_by, f"{where}: mobrob.select_by")
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
         if self.eval_episodes is not None:
             _check_int(f"{where}: mobrob.eval_episodes", self.eval_episodes, 1)
         if self.max_episode_steps is not None:

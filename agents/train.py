@@ -215,7 +215,7 @@ def _learn(
         )
     evaluator = None
     if suite is not None and config.eval_freq > 0:
-        evaluator = HeldOutEvalCallback(suite, run_dir, config.eval_freq)
+        evaluator = HeldOutEvalCallback(suite, run_dir, config.eval_freq, config.select_by)
         cbs.append(evaluator)
     from agents.episode_terms import EpisodeTermsCallback
 

@@ -50,7 +50,15 @@ mobrob:
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
   eval_freq: 25_000              # [steps]
-  eval_episodes: 2               # per validation cell
+  # Model selection, fixed before the run that uses it was trained (2026-12-18): the best
+  # checkpoint is the one with the highest validation success, ties broken by the higher mean
+  # return (select_by: success_return; the default, success_xte, broke them by the lower
+  # cross-track RMS and kept the slow 25k checkpoint close to the teacher), over 8 episodes
+  # per validation cell: 2 tracks x 8 = 16 episodes an evaluation (4 before, which could not
+  # separate the checkpoints). The validation suite only; never the benchmark. The PPO budget
+  # stays 200_000 steps, the seed and the teacher as before.
+  eval_episodes: 8               # per validation cell
+  select_by: success_return
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3
   # the followers' safety stop (baselines/safety.py, agents/safety_filter.py) on PPO's action,
