@@ -8,6 +8,7 @@ VecNormalize: the saved ``model.zip`` carries it, so every evaluation (``mobrob 
 wrapper, and the env, its observation space and the VecNormalize statistics stay those of
 the full model. Field names are the env's observation layout's
 (:class:`mobrob_gym.envs.observation.ObservationLayout`, ``mobrob_gym.describe(env).layout``).
+With ``frame_stack: N`` the fields are zeroed in each of the N stacked observations.
 
 The study (:func:`run_ablation`, ``python -m agents.belief_ablation``): for each training
 seed, train the full model and the ablated one (same config, same seed), evaluate both on a
@@ -42,6 +43,7 @@ __all__ = [
     "ZeroFieldsExtractor",
     "field_indices",
     "run_ablation",
+    "stacked_indices",
     "summarise",
     "zeroing_policy_kwargs",
 ]
@@ -50,6 +52,8 @@ __all__ = [
 BELIEF_FIELDS = ("loc_std", "ess_fraction")
 #: the metrics the study reports (agents.evaluate's overall metrics)
 METRICS = ("success_rate", "mean_return", "cross_track_rms", "collision_rate")
+#: the trained variants: the full model (also evaluated under the oracle) and the ablated one
+VARIANTS = ("full", "ablated")
 
 
 class ZeroFieldsExtractor(BaseFeaturesExtractor):
@@ -92,29 +96,36 @@ def field_indices(layout: Any, fields: Sequence[str]) -> list[int]:
     return out
 
 
-def _layout(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
+def _layout(env_id: str, env_kwargs: Mapping[str, Any]) -> tuple[Any, int]:
+    """The env's observation layout and its flat observation size [-]."""
     import mobrob_gym
     from agents.vec import module_env_id
 
     env = gym.make(module_env_id(env_id), disable_env_checker=True, **dict(env_kwargs))
     try:
-        return mobrob_gym.describe(env).layout
+        return mobrob_gym.describe(env).layout, int(np.prod(env.observation_space.shape))
     finally:
         env.close()
 
 
+def stacked_indices(index: Sequence[int], size: int, n_stack: int | None) -> list[int]:
+    """``index`` (into one flat observation of ``size`` entries) in every frame of a
+    ``VecFrameStack`` of ``n_stack`` such observations (None: no stack): a 1-D Box is stacked
+    by concatenation along its last axis, frame ``k`` at ``[k * size, (k + 1) * size)``."""
+    return [k * size + int(i) for k in range(n_stack or 1) for i in index]
+
+
 def zeroing_policy_kwargs(config: Any, policy_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """``policy_kwargs`` with :class:`ZeroFieldsExtractor` zeroing ``config.zero_obs_fields``
-    (a :class:`~agents.ppo_config.PPOConfig`) in its env's observation layout."""
+    (a :class:`~agents.ppo_config.PPOConfig`) in its env's observation layout, in every
+    frame when the config stacks them (``frame_stack``, :func:`stacked_indices`)."""
     if "features_extractor_class" in policy_kwargs:
         raise UsageError(
             f"{config.env_id}: mobrob.zero_obs_fields sets the policy's features extractor; "
             "remove policy_kwargs.features_extractor_class"
         )
-    if config.frame_stack:
-        raise UsageError(f"{config.env_id}: mobrob.zero_obs_fields does not go with frame_stack")
-    layout = _layout(config.env_id, config.env_kwargs)
-    index = field_indices(layout, config.zero_obs_fields)
+    layout, size = _layout(config.env_id, config.env_kwargs)
+    index = stacked_indices(field_indices(layout, config.zero_obs_fields), size, config.frame_stack)
     return {
         **dict(policy_kwargs),
         "features_extractor_class": ZeroFieldsExtractor,
@@ -193,6 +204,7 @@ def run_ablation(
     episodes: int | None = None,
     max_episode_steps: int | None = None,
     overwrite: bool = False,
+    variants: Sequence[str] = VARIANTS,
 ) -> list[dict[str, Any]]:
     """Train full and ablated models for each seed, evaluate them (module docstring); returns
     the per-seed rows and writes ``per_seed.csv`` and ``summary.md`` into ``out``.
@@ -201,7 +213,9 @@ def run_ablation(
     ``overwrite``), and each evaluation is stored beside its run
     (``ablation_eval_<localiser>.json``, keyed by the suite's ``repr``), so separate processes
     can train one seed each (``--seeds 0``, ``--seeds 1``, ... into the same ``out``) and a
-    last call with all the seeds only collects them."""
+    last call with all the seeds only collects them. ``variants`` (default both) splits a
+    seed further: ``("full",)`` and ``("ablated",)`` in two processes train the pair side by
+    side; the summary then holds the variants run in this call."""
     from agents.evaluate import evaluate
     from agents.policies import load_agent
     from agents.ppo_config import load_ppo_config
@@ -210,6 +224,9 @@ def run_ablation(
 
     if len(seeds) < 1:
         raise UsageError("run_ablation needs at least one seed (the study: 3 or more)")
+    unknown = [v for v in variants if v not in VARIANTS]
+    if unknown or not variants:
+        raise UsageError(f"variants must be some of {', '.join(VARIANTS)}, got {list(variants)}")
     out = Path(out)
     base = load_ppo_config(config, env_id)
     if n_timesteps is not None:
@@ -221,6 +238,8 @@ def run_ablation(
     rows: list[dict[str, Any]] = []
     for seed in seeds:
         for variant, zero in (("full", None), ("ablated", tuple(fields))):
+            if variant not in variants:
+                continue
             run_dir = out / "runs" / f"{variant}_s{seed}"
             cfg = base.replace(seed=int(seed), zero_obs_fields=zero)
             retrained = overwrite or not (run_dir / "model.zip").is_file()
@@ -270,10 +289,18 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--episodes", type=int, default=None, help="episodes per suite cell")
     p.add_argument("--max-episode-steps", type=int, default=None, help="suite step limit")
     p.add_argument("--overwrite", action="store_true", help="retrain runs already there")
+    p.add_argument(
+        "--variants",
+        nargs="+",
+        default=list(VARIANTS),
+        choices=VARIANTS,
+        help="train/evaluate only these (one process each: the pair side by side)",
+    )
     a = p.parse_args(argv)
     run_ablation(a.config, a.seeds, a.suite, a.out, env_id=a.env_id, fields=a.fields,
                  n_timesteps=a.n_timesteps, episodes=a.episodes,
-                 max_episode_steps=a.max_episode_steps, overwrite=a.overwrite)  # fmt: skip
+                 max_episode_steps=a.max_episode_steps, overwrite=a.overwrite,
+                 variants=a.variants)  # fmt: skip
     print((Path(a.out) / "summary.md").read_text())
 
 

@@ -10,6 +10,15 @@ whose observations are normalised with the VecNormalize statistics saved beside 
 checking that the model was trained for this env's observation and action spaces. A PPO
 model trained with ``mobrob.safety_stop`` acts through the same safety stop as the
 followers (:mod:`agents.safety_filter`; the model's .zip carries the switch).
+
+A model trained with ``frame_stack: N`` (SB3's ``VecFrameStack`` under VecNormalize, see
+:mod:`agents.train`) carries N too (``model.mobrob_frame_stack``, saved in every .zip; else
+the ``frame_stack`` of the run's ``config.yaml``), and its predictor stacks the bare env's
+observations as training did (:class:`FrameStackPolicy`, SB3's own
+``StackedObservations``): the last N observations concatenated along the last axis, oldest
+first, zeros before an episode's first, then normalised with the saved statistics of the
+stacked observation. So ``mobrob eval``/``compare``, the Ray fan-out and the training's own
+validation run it on the bare env, as any other model.
 """
 
 from __future__ import annotations
@@ -18,6 +27,7 @@ import difflib
 import pickle
 import zipfile
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, Protocol
 
 import numpy as np
@@ -25,13 +35,19 @@ from gymnasium import spaces
 
 from agents.errors import UsageError
 
+#: the attribute of the PPO object that carries ``frame_stack`` into every saved .zip
+FRAME_STACK_ATTR = "mobrob_frame_stack"
+
 __all__ = [
+    "FRAME_STACK_ATTR",
     "Agent",
     "BaselineAgent",
+    "FrameStackPolicy",
     "PPOAgent",
     "Predictor",
     "baseline_names",
     "check_spaces",
+    "frame_stack_of",
     "load_agent",
     "vecnormalize_path",
 ]
@@ -217,6 +233,87 @@ def _fast_actor(model: Any) -> Any:
     return act
 
 
+def frame_stack_of(model: Any, run_dir: Path | None = None) -> int | None:
+    """The ``frame_stack`` a PPO model was trained with: ``model.mobrob_frame_stack`` (saved
+    in its .zip by :func:`agents.train.train`), else the ``frame_stack`` of a block of
+    ``run_dir/config.yaml``, else None (no stacking). Anything but None or an int >= 1
+    raises :class:`UsageError`."""
+    where = f"{FRAME_STACK_ATTR} of the model"
+    if FRAME_STACK_ATTR in getattr(model, "__dict__", {}):
+        value = getattr(model, FRAME_STACK_ATTR)
+    else:
+        value = None
+        cfg = Path(run_dir) / "config.yaml" if run_dir is not None else None
+        if cfg is not None and cfg.is_file():
+            from mobrob_gym.config import load_yaml
+
+            where = f"frame_stack of {cfg}"
+            blocks = [b for k, b in load_yaml(cfg).items() if k != "mobrob" and isinstance(b, dict)]
+            value = next((b["frame_stack"] for b in blocks if "frame_stack" in b), None)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise UsageError(f"{where} must be an integer >= 1 or null, got {value!r}")
+    return value
+
+
+class FrameStackPolicy:
+    """``inner.predict`` on the last ``n_stack`` observations, stacked as ``VecFrameStack``
+    stacks them in training (SB3's ``StackedObservations``, so the same layout bit for bit):
+    concatenated along the last axis, oldest first; where ``episode_start`` is set (and at
+    the first call) the stack restarts from zeros with that observation last.
+
+    Args:
+        inner: a predictor on stacked observations (normalising them, as VecNormalize sits on
+            top of VecFrameStack in training).
+        n_stack: the number of observations stacked [-].
+        observation_space: the bare env's ``Box`` observation space.
+    """
+
+    def __init__(self, inner: Any, n_stack: int, observation_space: spaces.Space) -> None:
+        from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
+
+        if not isinstance(observation_space, spaces.Box):
+            raise UsageError(f"frame_stack needs a Box observation space, got {observation_space}")
+        self.inner = inner
+        self.n_stack = int(n_stack)
+        self.observation_space = observation_space
+        self._make = StackedObservations
+        self._stack: Any = None
+        one = StackedObservations(1, self.n_stack, observation_space)
+        self.stacked_space = one.stacked_observation_space  # what the model was trained on
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, Any]:
+        obs = np.asarray(observation, dtype=self.observation_space.dtype)
+        single = obs.shape == self.observation_space.shape
+        if single:
+            obs = obs[None]
+        n = obs.shape[0]
+        starts = (np.zeros(n, dtype=bool) if episode_start is None
+                  else np.asarray(episode_start, dtype=bool).reshape(n))  # fmt: skip
+        if self._stack is None or self._stack.stacked_obs.shape[0] != n:
+            self._stack = self._make(n, self.n_stack, self.observation_space)
+            starts[:] = True
+        if starts.all():
+            stacked = self._stack.reset(obs)
+        else:
+            # VecFrameStack's step: roll, restart the envs whose episode starts; the terminal
+            # observation it rewrites in the infos is not used here (it warns without one)
+            infos = [{"terminal_observation": o} if s else {}
+                     for o, s in zip(obs, starts, strict=True)]  # fmt: skip
+            stacked, _ = self._stack.update(obs, starts, infos)
+        actions, state = self.inner.predict(
+            stacked.copy(), state=state, episode_start=episode_start, deterministic=deterministic
+        )
+        return (actions[0] if single else actions), state
+
+
 class PPOAgent(Agent):
     """A stable-baselines3 PPO policy (a saved .zip, or a live model during training)."""
 
@@ -241,6 +338,7 @@ class PPOAgent(Agent):
         value, where = safety_value_of(model, run_dir)
         self.safety = safety_params(value, where)
         self.forward = self.safety is not None and forward_only(value, where)
+        self.frame_stack = frame_stack_of(model, run_dir)  # VecFrameStack in training
 
     @classmethod
     def load(cls, path: str | Path, device: str = "cpu", n_threads: int | None = 1) -> PPOAgent:
@@ -284,8 +382,14 @@ class PPOAgent(Agent):
         return cls(model, vecnorm, name, run_dir=run_dir, path=path)
 
     def policy_for(self, env: Any) -> Predictor:
-        check_spaces(self.model, env, f"model {self.path or self.name}")
         policy: Predictor = _NormalisedPolicy(self.model, self.vecnorm)
+        seen: Any = env
+        if self.frame_stack is not None:  # the stack, then VecNormalize: as in training
+            policy = FrameStackPolicy(policy, self.frame_stack, env.observation_space)
+            seen = SimpleNamespace(
+                observation_space=policy.stacked_space, action_space=env.action_space
+            )
+        check_spaces(self.model, seen, f"model {self.path or self.name}")
         if self.safety is not None:
             import mobrob_gym
             from agents.safety_filter import SafetyStopPolicy, safety_stop_for

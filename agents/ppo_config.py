@@ -42,8 +42,9 @@ write.
 Differences from the zoo: VecFrameStack wraps the envs before VecNormalize (the zoo: after),
 ``learning_rate`` schedules must be ``lin_X``, the policy must be one of PPO's names
 (``MlpPolicy``, ``CnnPolicy``, ``MultiInputPolicy``), and the held-out evaluation
-(``eval_freq > 0``) runs the bare env, so it cannot be combined with ``frame_stack`` or a
-wrapper.
+(``eval_freq > 0``) runs the bare env, so it cannot be combined with a wrapper (other than a
+``training_only`` env wrapper); ``frame_stack`` goes with it, as the model carries the
+stacking into every evaluation (:class:`agents.policies.FrameStackPolicy`).
 """
 
 from __future__ import annotations
@@ -217,7 +218,8 @@ class PPOConfig:
             )
         if self.eval_freq > 0 and not self.eval_suite:
             raise UsageError(f"{where}: mobrob.eval_freq > 0 needs mobrob.eval_suite")
-        changed = [k for k in ("frame_stack", "env_wrapper", "vec_env_wrapper")
+        # frame_stack is not among them: the model carries it (agents.policies.FrameStackPolicy)
+        changed = [k for k in ("env_wrapper", "vec_env_wrapper")
                    if getattr(self, k) is not None]  # fmt: skip
         if changed == ["env_wrapper"] and self._training_only_wrappers():
             changed = []  # they change only how training episodes are reset

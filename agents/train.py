@@ -191,6 +191,15 @@ def _carry_safety_stop(model: PPO, config: PPOConfig) -> None:
     setattr(model, MODEL_ATTR, config.safety_stop if config.safety_params() else None)
 
 
+def _carry_frame_stack(model: PPO, config: PPOConfig) -> None:
+    """Put ``frame_stack`` on the model (None: none), so every .zip it saves carries it and
+    every evaluation of it stacks the bare env's observations as VecFrameStack did here
+    (:class:`agents.policies.FrameStackPolicy`)."""
+    from agents.policies import FRAME_STACK_ATTR
+
+    setattr(model, FRAME_STACK_ATTR, config.frame_stack)
+
+
 def _learn(
     model: PPO,
     config: PPOConfig,
@@ -319,6 +328,7 @@ def train(
         venv.close()
         raise
     _carry_safety_stop(model, config)
+    _carry_frame_stack(model, config)
     if run_dir.exists() and overwrite:
         import shutil
 
@@ -436,4 +446,5 @@ def resume(
         raise
     model.verbose = verbose
     _carry_safety_stop(model, config)
+    _carry_frame_stack(model, config)
     return _learn(model, config, run_dir, steps, progress_bar, verbose, callbacks)
