@@ -34,12 +34,13 @@ N_STACK = 3
 SHORT = 15  # [steps] the episode limit of the comparison: two episode boundaries in 40 steps
 
 
-@pytest.fixture(scope="module")
-def stacked_run(tmp_path_factory: pytest.TempPathFactory):
-    """A tiny v1 run with frame_stack 3 and the in-training validation (eval_freq > 0)."""
+@pytest.fixture(scope="module", params=[None, {"forward_only": True}], ids=["bare", "safety"])
+def stacked_run(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory):
+    """A tiny v1 run with frame_stack 3 and the in-training validation (eval_freq > 0),
+    without the safety stop and with the study's (forward speeds only)."""
     from agents.train import train
 
-    cfg = tiny(load_ppo_config(SCRATCH), frame_stack=N_STACK, safety_stop=None)
+    cfg = tiny(load_ppo_config(SCRATCH), frame_stack=N_STACK, safety_stop=request.param)
     assert cfg.eval_freq > 0  # the training's own validation goes through PPOAgent
     run = tmp_path_factory.mktemp("stack") / "run"
     train(cfg, run, overwrite=True)
@@ -65,26 +66,34 @@ def test_a_stacked_model_carries_the_stack_and_validates_during_training(stacked
 
 def test_evaluation_stacks_as_vec_frame_stack_did_in_training(stacked_run) -> None:
     """The agent on the bare env acts as the model on VecNormalize(VecFrameStack(venv)) of
-    the same seed, bit for bit, across episode boundaries."""
+    the same seed (with the safety stop on the raw envs, as training puts it), bit for bit,
+    across episode boundaries."""
+    from agents.safety_filter import wrap_training_envs
+
     cfg, run = stacked_run
     agent = load_agent(str(run / "model.zip"))
     seed = 3
     venv = make_vec_env(cfg.env_id, 1, cfg.env_kwargs, seed, max_episode_steps=SHORT)
+    safe = None
+    if cfg.safety_params() is not None:
+        safe = venv = wrap_training_envs(venv, cfg.safety_params(), cfg.env_id, cfg.env_kwargs,
+                                         forward=True)  # fmt: skip
     with (run / "vecnormalize.pkl").open("rb") as fh:
         vecnorm = pickle.load(fh)
     vecnorm.set_venv(VecFrameStack(venv, N_STACK))
     vecnorm.training, vecnorm.norm_reward = False, False
     env = make_env(cfg.env_id, cfg.env_kwargs, SHORT)
     policy = agent.policy_for(env)
-    assert isinstance(policy, FrameStackPolicy)
+    assert isinstance(policy if safe is None else policy.inner, FrameStackPolicy)
     vobs = vecnorm.reset()
     obs, _ = env.reset(seed=seed)
     start, boundaries = True, 0
     for _ in range(40):
-        expected, _ = agent.model.predict(vobs, deterministic=True)
+        raw, _ = agent.model.predict(vobs, deterministic=True)
+        expected = raw if safe is None else safe.filter(raw)  # what the env is given
         action, _ = policy.predict(obs[None], episode_start=np.array([start]), deterministic=True)
         assert np.array_equal(action, expected)
-        vobs, _, dones, _ = vecnorm.step(expected)
+        vobs, _, dones, _ = vecnorm.step(raw)
         obs, _, terminated, truncated, _ = env.step(action[0])
         start = bool(terminated or truncated)
         assert start == bool(dones[0])
@@ -101,14 +110,14 @@ def test_the_stack_matters_and_restarts_at_an_episode_start(stacked_run) -> None
     agent = load_agent(str(run / "model.zip"))
     env = make_env(cfg.env_id, cfg.env_kwargs, None)
     policy = agent.policy_for(env)
+    if cfg.safety_params() is not None:
+        policy = policy.inner  # the model's own action, before the stop
     first, _ = env.reset(seed=0)
     a0, _ = policy.predict(first, episode_start=np.array([True]), deterministic=True)
     again, _ = policy.predict(first, episode_start=np.array([True]), deterministic=True)
     assert np.array_equal(a0, again)  # restarted: the same stack [0, 0, first]
-    for _ in range(4):
-        obs, *_ = env.step(a0)
     a1, _ = policy.predict(first, episode_start=np.array([False]), deterministic=True)
-    assert not np.array_equal(a0, a1)  # [obs, obs, first]: the history reaches the action
+    assert not np.array_equal(a0, a1)  # [0, first, first]: the history reaches the action
     env.close()
 
 
@@ -154,3 +163,10 @@ def test_the_ablation_zeroes_the_belief_in_every_frame() -> None:
             else:
                 assert np.array_equal(after[name], before[name]), (k, name)
     venv.close()
+
+
+def test_the_study_refuses_an_unknown_variant(tmp_path) -> None:
+    from agents.belief_ablation import run_ablation
+
+    with pytest.raises(UsageError, match="variants must be some of full, ablated"):
+        run_ablation(STACK, [0], "configs/benchmark/tiny.yaml", tmp_path, variants=("oracle",))

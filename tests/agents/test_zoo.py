@@ -167,13 +167,16 @@ def test_mobrob_section_per_id_overrides_and_the_default_block(tmp_path):
     assert other.n_timesteps == 100 and other.seed == 4
 
 
-def test_frame_stack_with_the_held_out_evaluation_is_refused(tmp_path):
+def test_frame_stack_goes_with_the_held_out_evaluation_a_vec_wrapper_does_not(tmp_path):
     path = tmp_path / "c.yaml"
+    own = "mobrob:\n  eval_suite: configs/benchmark/tiny.yaml\n  eval_freq: 50\n"
+    path.write_text(f"{ENV}:\n  n_timesteps: 100\n  frame_stack: 2\n" + own)
+    assert load_ppo_config(path).frame_stack == 2  # the model carries the stacking
     path.write_text(
-        f"{ENV}:\n  n_timesteps: 100\n  frame_stack: 2\n"
-        "mobrob:\n  eval_suite: configs/benchmark/tiny.yaml\n  eval_freq: 50\n"
+        f"{ENV}:\n  n_timesteps: 100\n"
+        "  vec_env_wrapper: stable_baselines3.common.vec_env.VecCheckNan\n" + own
     )
-    with pytest.raises(UsageError, match="frame_stack"):
+    with pytest.raises(UsageError, match="vec_env_wrapper"):
         load_ppo_config(path)
 
 
