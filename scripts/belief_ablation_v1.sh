@@ -13,6 +13,11 @@
 # One process per seed (resumable: trained runs and their evaluations are kept), then collect:
 #   for s in 0 1 2; do scripts/belief_ablation_v1.sh differential --seeds $s & done; wait
 #   scripts/belief_ablation_v1.sh differential                  # only collects
+# With memory (frame_stack: 4, the belief zeroed in every frame; docs/agents_v1.md), two
+# processes, the full and the zeroed model of each seed side by side, then collect:
+#   c=(--config configs/ppo/ppo_differential_stack-v1.yaml --out reports/belief_ablation_differential_stack)
+#   for v in full ablated; do scripts/belief_ablation_v1.sh differential "${c[@]}" --variants $v & done; wait
+#   scripts/belief_ablation_v1.sh differential "${c[@]}"       # only collects
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python}
