@@ -46,7 +46,11 @@ mobrob_gym/PathFollowTricycleFront-v1:
 
 # mobrob train's own keys (the zoo skips this section).
 mobrob:
-  seed: 0                        # the zoo's is its --seed (default: random)
+  # the zoo's is its --seed (default: random). Seed 1: of the two training seeds run with this
+  # config (0 and 1), the one whose best checkpoint scores higher by select_by on the 16
+  # validation episodes (seed 1's 75k: 1.000 / 104.5 against seed 0's 125k: 1.000 / 93.6;
+  # docs/agents_v1.md), a rule stated before seed 1 ran
+  seed: 1
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
   eval_freq: 25_000              # [steps]
@@ -56,7 +60,7 @@ mobrob:
   # cross-track RMS and kept the slow 25k checkpoint close to the teacher), over 8 episodes
   # per validation cell: 2 tracks x 8 = 16 episodes an evaluation (4 before, which could not
   # separate the checkpoints). The validation suite only; never the benchmark. The PPO budget
-  # stays 200_000 steps, the seed and the teacher as before.
+  # stays 200_000 steps, the teacher as before.
   eval_episodes: 8               # per validation cell
   select_by: success_return
   checkpoint_freq: 100_000       # [steps]
