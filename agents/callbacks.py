@@ -10,7 +10,6 @@ import json
 import math
 import os
 import time
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +27,12 @@ from agents.fileio import (
     atomic_save_pickle,
     atomic_write_json,
     atomic_write_text,
+)
+from agents.selection import (  # re-exported
+    DEFAULT_SELECT_BY,
+    SELECT_RULES,
+    check_select_by,
+    selection_score,
 )
 from agents.suite import BenchmarkSuite
 
@@ -64,31 +69,6 @@ class PeriodicCheckpointCallback(BaseCallback):
             save_checkpoint(self.model, self.folder, self.keep)
             self._next = (self.num_timesteps // self.freq + 1) * self.freq
         return True
-
-
-#: Model-selection rules (``mobrob: {select_by: ...}``): the metrics a validation score
-#: compares, in order; a lower-is-better metric enters negated. ``success_xte``, the default,
-#: is the leaderboard's order; ``success_return`` breaks success ties by the mean return.
-SELECT_RULES: dict[str, tuple[tuple[str, int], ...]] = {
-    "success_xte": (("success_rate", 1), ("cross_track_rms", -1)),
-    "success_return": (("success_rate", 1), ("mean_return", 1)),
-}
-DEFAULT_SELECT_BY = "success_xte"
-
-
-def check_select_by(value: Any, where: str = "mobrob.select_by") -> str:
-    """``value`` if it names a rule of :data:`SELECT_RULES`, else a ValueError naming the key."""
-    if not isinstance(value, str) or value not in SELECT_RULES:
-        raise ValueError(
-            f"{where} must be one of {', '.join(SELECT_RULES)} (the model-selection rule: "
-            f"success rate, then lower cross-track RMS or higher mean return), got {value!r}"
-        )
-    return value
-
-
-def selection_score(metrics: Mapping[str, float], select_by: str) -> tuple[float, ...]:
-    """The validation score of ``metrics`` under the rule ``select_by`` (higher is better)."""
-    return tuple(sign * float(metrics[key]) for key, sign in SELECT_RULES[select_by])
 
 
 class HeldOutEvalCallback(BaseCallback):

@@ -174,7 +174,7 @@ class PPOConfig:
     # the followers' safety stop on PPO's action (agents.safety_filter): true, a mapping of
     # baselines.safety.SafetyStopParams fields, or None/false (no filter)
     safety_stop: bool | Mapping[str, Any] | None = None
-    # the model-selection rule of the held-out evaluation (agents.callbacks.SELECT_RULES)
+    # the model-selection rule of the held-out evaluation (agents.selection.SELECT_RULES)
     select_by: str = "success_xte"
 
     def __post_init__(self) -> None:
@@ -204,7 +204,7 @@ class PPOConfig:
             safety_params(self.safety_stop, f"{where}: mobrob.safety_stop")  # validates
             if isinstance(self.safety_stop, Mapping):
                 object.__setattr__(self, "safety_stop", dict(self.safety_stop))
-        from agents.callbacks import check_select_by
+        from agents.selection import check_select_by
 
         try:
             check_select_by(self.select_by, f"{where}: mobrob.select_by")
