@@ -405,33 +405,42 @@ def measure_global(
 
 
 def measure_kidnap(
-    seeds: Sequence[int], h: Horizons = FULL, map_kind: str = "rooms", env_id: str = ENV_ID
+    seeds: Sequence[int],
+    h: Horizons = FULL,
+    map_kind: str = "rooms",
+    env_id: str = ENV_ID,
+    extras: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> dict[str, Any]:
-    """Kidnapped at ``h.kidnap_time``: recovery time of augmented and plain MCL, same runs;
-    for augmented MCL also the steps after its recovery as :func:`measure_global` counts
-    them after convergence (``n_after``, ``inside_after``, ``sse_after``, ``sd_after``)."""
+    """Kidnapped at ``h.kidnap_time``: recovery time of augmented and plain MCL, same runs
+    (and of the ``extras``, named ``LocaliserConfig`` mappings merged over the env's, run
+    side by side with their own generators, so the env's localiser is not changed by them);
+    for each but plain MCL also the steps after its recovery as :func:`measure_global`
+    counts them after convergence (``n_after``, ``inside_after``, ``sse_after``,
+    ``sd_after``; an extra's keys prefixed ``<name>_``)."""
     horizon = h.kidnap_time + h.recovery + h.settle
     kw = _base(map=map_kind, scenario={"kidnap_time": h.kidnap_time})
     plain = {"name": "mcl", "mcl": {"n_particles": 300, "augmented": False}}
+    side = {"plain": plain, **(extras or {})}
     rows = []
     for seed in seeds:
-        tr = run_episode(kw, seed, horizon, {"plain": plain}, primary="augmented", env_id=env_id)
+        tr = run_episode(kw, seed, horizon, side, primary="augmented", env_id=env_id)
         jump = np.hypot(*np.diff(tr.true[:, :2], axis=0).T)
         i = int(np.argmax(jump)) + 1
         row: dict[str, Any] = {"seed": seed, "kidnap_t": float(tr.t[i]), "jump": float(jump.max())}
-        for name in ("augmented", "plain"):
+        for name in ("augmented", *side):
             err = tr.pos_error(name)
             row[f"{name}_before"] = float(err[i - 1])
-            row[f"{name}_recover"] = settle_time(tr.t, err, float(tr.t[i]), h.recovery)
-        rec = row["augmented_recover"]
-        after = tr.t >= (math.inf if rec is None else float(tr.t[i]) + rec) - 1e-9
-        err = tr.pos_error("augmented")
-        row["n_after"] = int(after.sum())
-        row["inside_after"] = int(tr.inside_95("augmented")[after].sum())
-        row["sse_after"] = float(np.sum(err[after] ** 2))
-        row["sd_after"] = float(np.sum(tr.major_sd("augmented")[after]))
+            rec = row[f"{name}_recover"] = settle_time(tr.t, err, float(tr.t[i]), h.recovery)
+            if name == "plain":
+                continue
+            pre = "" if name == "augmented" else f"{name}_"
+            after = tr.t >= (math.inf if rec is None else float(tr.t[i]) + rec) - 1e-9
+            row[f"{pre}n_after"] = int(after.sum())
+            row[f"{pre}inside_after"] = int(tr.inside_95(name)[after].sum())
+            row[f"{pre}sse_after"] = float(np.sum(err[after] ** 2))
+            row[f"{pre}sd_after"] = float(np.sum(tr.major_sd(name)[after]))
         rows.append(row)
-    return {"map": map_kind, "runs": rows}
+    return {"map": map_kind, "runs": rows, "extras": list(extras or {})}
 
 
 EKF_TUNED = {"a_rel": 0.01, "a_abs": 0.001}  # motion noise near the simulated odometry's
@@ -514,16 +523,19 @@ def table_tracking(results: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def after_convergence(runs: Sequence[Mapping[str, Any]]) -> tuple[float, float, float]:
+def after_convergence(
+    runs: Sequence[Mapping[str, Any]], prefix: str = ""
+) -> tuple[float, float, float]:
     """The 95 %-ellipse coverage, the position RMSE [m] and the mean reported major-axis
     std [m] over the steps after convergence, pooled over the runs of
-    :func:`measure_global` (NaN when none converged)."""
-    n = sum(r.get("n_after", 0) for r in runs)
+    :func:`measure_global` (or after recovery, :func:`measure_kidnap`; ``prefix`` an
+    extra's ``<name>_``); NaN when none converged."""
+    n = sum(r.get(f"{prefix}n_after", 0) for r in runs)
     if n == 0:
         return math.nan, math.nan, math.nan
-    inside = sum(r["inside_after"] for r in runs)
-    sd = sum(r["sd_after"] for r in runs) / n
-    return inside / n, math.sqrt(sum(r["sse_after"] for r in runs) / n), sd
+    inside = sum(r[f"{prefix}inside_after"] for r in runs)
+    sd = sum(r[f"{prefix}sd_after"] for r in runs) / n
+    return inside / n, math.sqrt(sum(r[f"{prefix}sse_after"] for r in runs) / n), sd
 
 
 def table_global(results: Sequence[Mapping[str, Any]], deadline: float) -> str:
@@ -555,11 +567,12 @@ def table_kidnap(result: Mapping[str, Any], recovery: float) -> str:
         "median recovery time [s] | after recovery: 95 % coverage (RMSE [m], mean sd [m]) |",
         "|---|---|---|---|---|",
     ]
-    for name in ("augmented", "plain"):
+    for name in ("augmented", "plain", *result.get("extras", ())):
         rec = [r[f"{name}_recover"] for r in runs]
         after = "-"
-        if name == "augmented" and "n_after" in runs[0]:
-            after = "{:.3f} ({:.3f}, {:.3f})".format(*after_convergence(runs))
+        pre = "" if name == "augmented" else f"{name}_"
+        if name != "plain" and f"{pre}n_after" in runs[0]:
+            after = "{:.3f} ({:.3f}, {:.3f})".format(*after_convergence(runs, pre))
         lines.append(
             f"| {name} | {_ms(_col(runs, f'{name}_before'))} | "
             f"{_frac([t is not None for t in rec])} | {_median(rec)} | {after} |"
@@ -679,6 +692,13 @@ V1_GLOBAL_CASES: tuple[tuple[dict[str, Any], str], ...] = (
 )
 
 
+# --v1's extra rows of the kidnap table: the preset's MCL with the re-spread after a loss
+# (MclConfig.loss_respread; 0 in the preset), side by side with the env's own
+V1_KIDNAP_EXTRAS: dict[str, dict[str, Any]] = {
+    "loss_respread=0.3": {"name": "mcl", "mcl": {"loss_respread": 0.3}},
+}
+
+
 def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = print) -> Report:
     """Global localisation and kidnap recovery on ``rooms`` in the v1 world
     (``V1_ENV_ID``: its realistic preset, people, clutter, map error; MCL as the preset runs
@@ -700,7 +720,7 @@ def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = 
         rep.wall_s[label] = time.perf_counter() - t
         log(f"  {label}: {rep.wall_s[label]:.0f} s")
     t = time.perf_counter()
-    rep.kidnap = measure_kidnap(seeds, h, env_id=V1_ENV_ID)
+    rep.kidnap = measure_kidnap(seeds, h, env_id=V1_ENV_ID, extras=V1_KIDNAP_EXTRAS)
     rep.wall_s["kidnap v1"] = time.perf_counter() - t
     log(f"  kidnap v1: {rep.wall_s['kidnap v1']:.0f} s")
     return rep

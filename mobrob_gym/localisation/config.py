@@ -223,6 +223,19 @@ class MclConfig:
     global_respread: float = 0.0  # [-] in [0, 1]
     respread_xy: float = 0.2  # [m] position std of a re-spread pose about its particle
     respread_heading: float = 0.05  # [rad] heading std of a re-spread pose
+    # a tracking filter that injects at least this share of its particles at one resampling
+    # (augmented MCL's 1 - w_fast / w_slow: the scan fits far worse than it used to, as after
+    # a kidnapping) counts itself lost and re-spreads global_respread's share of its
+    # injections about the belief from then to the next reset, as after a global start: the
+    # cloud that wins the recovery collapses as a global start's does (docs/theory.md 5.10).
+    # Tracking injects at most 0.19 of the particles at a time on v1 (48 episodes of the four
+    # v1 ids). At 0.3, kidnappings on v1's rooms (bench_localisation --v1, the row beside the
+    # preset's): recovered 18/20 -> 20/20 (seeds 0-19, the tuning ones: 0.2-0.4 gave 17-20),
+    # 37/40 -> 37/40 (seeds 20-59), median recovery 13-15 s -> 3-5 s, 95 %-ellipse coverage
+    # after recovery 0.51-0.52 -> 0.96-0.99. 0: never (v0 and every preset: it would change
+    # the v1 episodes where a tracking filter gets lost, and with them the shipped v1
+    # results; a candidate for the next version's preset). Needs global_respread > 0
+    loss_respread: float = 0.0  # [-] in [0, 1]
     motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
     sensors: SensorModelConfig = field(default_factory=SensorModelConfig)
     scan: LikelihoodFieldConfig = field(default_factory=LikelihoodFieldConfig)
@@ -276,6 +289,13 @@ class MclConfig:
         check_in_range("global_respread", self.global_respread, 0.0, 1.0)
         check_positive("respread_xy", self.respread_xy, "m")
         check_positive("respread_heading", self.respread_heading, "rad")
+        check_in_range("loss_respread", self.loss_respread, 0.0, 1.0)
+        if self.loss_respread > 0.0 and self.global_respread == 0.0:
+            raise ValueError(
+                f"loss_respread = {self.loss_respread} [-] re-spreads global_respread's share "
+                "of the injection, which is 0: set global_respread > 0 (e.g. 0.25) or "
+                "loss_respread = 0"
+            )
         if not isinstance(self.resample_with_measurement, bool):
             raise ValueError(
                 f"resample_with_measurement must be a bool, got {self.resample_with_measurement!r}"

@@ -26,7 +26,10 @@ resampled set to replace and the ``k`` poses to put there:
   took 10-20 s to walk it onto the truth, and meanwhile its 95 % ellipse held the truth on
   0.65 of the steps (``docs/theory.md`` 5.10). The local draws put particles where the scan
   can tell they fit better. It runs from a global :meth:`reset` to the next reset; a tracking
-  start (and so a kidnapping, which starts as one) never re-spreads, its draws unchanged.
+  start (and so a kidnapping, which starts as one) re-spreads only with
+  ``config.loss_respread`` > 0, from its first resampling that injects at least that share
+  of the particles (it counts itself lost) to the next reset; otherwise its draws are
+  unchanged.
 """
 
 from __future__ import annotations
@@ -45,7 +48,8 @@ __all__ = ["Injection"]
 
 class Injection:
     """Augmented MCL's injection draws (see the module docstring); ``_respreading`` is True
-    from a global start to the next reset (the localiser sets it in ``reset``)."""
+    from a global start, or a tracking filter's loss (``loss_respread``), to the next reset
+    (the localiser sets it in ``reset`` and ``resample_if_due``)."""
 
     _respreading: bool = False
 

@@ -54,7 +54,9 @@ measurement before any estimate sees them.
   ``respread_xy``, ``respread_heading``) instead of over the map, from a global
   :meth:`~MonteCarloLocaliser.reset` to the next reset (``injection.py``; ``docs/theory.md``
   5.10): the cloud that wins a global start has collapsed onto particles 0.1-0.25 m off the
-  truth, and these give the scan something nearer to choose. Tracking starts never do it.
+  truth, and these give the scan something nearer to choose. Tracking starts do it only with
+  ``loss_respread`` > 0, from the first resampling that injects at least that share of the
+  particles (the filter counts itself lost, as after a kidnapping) to the next reset.
 - **KLD-sampling** (``kld.py``) when ``kld`` is on: the count adapts in ``[n_min, n_max]`` at
   each resampling.
 - **Global mode**: particles uniform over the map's free space (``n_max`` of them with KLD on,
@@ -397,6 +399,8 @@ class MonteCarloLocaliser(FusedStep, Injection, ParticleSummary, Localiser):
             new = self._p[self._resampler(self._w, self.rng)]
         if n_inject > 0:
             n_inject = min(n_inject, new.shape[0])
+            if cfg.loss_respread > 0.0 and n_inject >= cfg.loss_respread * n:
+                self._respreading = True  # lost while tracking: re-spread as after a global start
             slots, rows = self._injection(new.shape[0], n_inject)
             new[slots] = rows
             self.last_injected = n_inject
