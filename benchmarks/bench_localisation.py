@@ -205,6 +205,19 @@ class Trace:
         """Localiser ``name``'s reported position std along its ellipse's major axis (T,) [m]."""
         return np.sqrt(np.linalg.eigvalsh(self.cov[name])[:, -1])
 
+    def honesty_after(self, name: str, t_from: float | None, prefix: str = "") -> dict[str, Any]:
+        """How honest localiser ``name`` is on the steps from ``t_from`` [s] on (None: no
+        step): their count ``n_after``, the count inside its 95 % ellipse ``inside_after``,
+        the sum of squared position errors ``sse_after`` [m^2] and of the major-axis std
+        ``sd_after`` [m]; keys prefixed ``prefix`` (what :func:`after_convergence` pools)."""
+        after = self.t >= (math.inf if t_from is None else t_from) - 1e-9
+        return {
+            f"{prefix}n_after": int(after.sum()),
+            f"{prefix}inside_after": int(self.inside_95(name)[after].sum()),
+            f"{prefix}sse_after": float(np.sum(self.pos_error(name)[after] ** 2)),
+            f"{prefix}sd_after": float(np.sum(self.major_sd(name)[after])),
+        }
+
     def pos_error(self, name: str) -> np.ndarray:
         """Position error (T,) [m] of localiser ``name``."""
         d = self.est[name][:, :2] - self.true[:, :2]
@@ -380,7 +393,6 @@ def measure_global(
         mirror_err = np.hypot(d[:, 0], d[:, 1])
         end = "true" if err[-1] < THRESHOLD else "mirror" if mirror_err[-1] < THRESHOLD else "lost"
         t_converge = settle_time(tr.t, err, 0.0, h.global_deadline)
-        after = tr.t >= (math.inf if t_converge is None else t_converge) - 1e-9
         rows.append(
             {
                 "seed": seed,
@@ -388,10 +400,7 @@ def measure_global(
                 "t_mirror": settle_time(tr.t, mirror_err, 0.0, h.global_deadline),
                 "final_error": float(err[-1]),
                 "end": end,
-                "n_after": int(after.sum()),
-                "inside_after": int(tr.inside_95("primary")[after].sum()),
-                "sse_after": float(np.sum(err[after] ** 2)),
-                "sd_after": float(np.sum(tr.major_sd("primary")[after])),
+                **tr.honesty_after("primary", t_converge),
             }
         )
     tweaks = ", ".join(f"{k}={v}" for k, v in mcl.items() if k != "n_particles")
@@ -434,11 +443,7 @@ def measure_kidnap(
             if name == "plain":
                 continue
             pre = "" if name == "augmented" else f"{name}_"
-            after = tr.t >= (math.inf if rec is None else float(tr.t[i]) + rec) - 1e-9
-            row[f"{pre}n_after"] = int(after.sum())
-            row[f"{pre}inside_after"] = int(tr.inside_95(name)[after].sum())
-            row[f"{pre}sse_after"] = float(np.sum(err[after] ** 2))
-            row[f"{pre}sd_after"] = float(np.sum(tr.major_sd(name)[after]))
+            row.update(tr.honesty_after(name, None if rec is None else float(tr.t[i]) + rec, pre))
         rows.append(row)
     return {"map": map_kind, "runs": rows, "extras": list(extras or {})}
 
