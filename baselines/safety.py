@@ -53,11 +53,16 @@ Defaults and their sources:
 - ``time_to_collision`` 1.0 s: Nav2 Regulated Pure Pursuit's
   ``max_allowed_time_to_collision_up_to_carrot`` default (``use_collision_detection`` is on
   by default there too).
-- ``stop_distance`` 0.2 m, ``slow_distance`` 0.4 m, ``margin`` 0.1 m: after the Nav2 Collision
+- ``stop_distance`` 0.2 m, ``slow_distance`` 0.4 m, ``margin`` 0.2 m: after the Nav2 Collision
   Monitor's example configuration (``collision_monitor_params.yaml``): a stop box reaching
   0.3 m ahead of ``base_footprint`` with a half-width of 0.3 m, and a slowdown box 0.1 m
   larger on each side, for a robot of about 0.1-0.2 m radius: about 0.2 m clear ahead of the
-  body to stop, and 0.1 m to the side.
+  body to stop, and 0.1-0.2 m to the side. ``margin`` takes the upper end (0.1 m until
+  2026-12-18): on the v1 validation tracks, each tuned follower on every vehicle, 480
+  episodes (``benchmarks/bench_safety.py``), 0.1 m let 6 episodes touch a person (every one
+  a wanderer at the robot's front corner, which the zone's straight sides miss on a curve),
+  0.2 m none, at 5 episodes that waited beside something in the wider zone until the time
+  limit (``docs/baselines_results.md``, "People and the safety stop").
 - ``creep_speed`` 0.05 m/s: Nav2 Regulated Pure Pursuit's ``min_approach_linear_velocity``
   default, the slowest speed it drives on the approach to the goal.
 - ``min_points`` 1: the Collision Monitor asks for 4 points in a zone, for scanners of
@@ -86,7 +91,7 @@ class SafetyStopParams:
     stop_distance: float = 0.2  # gap ahead of the footprint at which the speed is 0 [m]
     slow_distance: float = 0.4  # gap below which the speed scales down (at least) [m]
     time_to_collision: float = 1.0  # braking starts this long before the stop line [s]
-    margin: float = 0.1  # added to the footprint's half-width: the zone's half-width [m]
+    margin: float = 0.2  # added to the footprint's half-width: the zone's half-width [m]
     min_points: int = 1  # returns needed in the zone to act (the k-th nearest counts) [-]
     creep_speed: float = 0.05  # a scaled-down speed below this becomes 0 [m/s]
     hold_dropped: bool = True  # a beam without a return keeps its previous scan's return [-]

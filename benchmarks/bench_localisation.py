@@ -692,15 +692,17 @@ def run_all(seeds: Sequence[int], h: Horizons, log: Callable[[str], None] = prin
 # --v1's rows of the global table: (MclConfig overrides, start mode); the first is the preset
 V1_GLOBAL_CASES: tuple[tuple[dict[str, Any], str], ...] = (
     ({}, "global"),
-    ({"global_respread": 0.0}, "global"),  # without the local re-spread (before it)
+    # without the local re-spread (before it; the re-spread after a loss needs it, so off too)
+    ({"global_respread": 0.0, "loss_respread": 0.0}, "global"),
     ({}, "tracking"),  # the same runs started at the known pose: the coverage's reference
 )
 
 
-# --v1's extra rows of the kidnap table: the preset's MCL with the re-spread after a loss
-# (MclConfig.loss_respread; 0 in the preset), side by side with the env's own
+# --v1's extra rows of the kidnap table: the preset's MCL without the re-spread after a loss
+# (MclConfig.loss_respread; 0.3 in the preset since 2026-12-18: the row shows what it buys),
+# side by side with the env's own
 V1_KIDNAP_EXTRAS: dict[str, dict[str, Any]] = {
-    "loss_respread=0.3": {"name": "mcl", "mcl": {"loss_respread": 0.3}},
+    "loss_respread=0": {"name": "mcl", "mcl": {"loss_respread": 0.0}},
 }
 
 
@@ -715,7 +717,7 @@ def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = 
         t = time.perf_counter()
         g = measure_global("rooms", seeds, h, mcl=over, env_id=V1_ENV_ID, mode=mode)
         if mode == "global":
-            named = {k: preset[k] for k in ("global_fit_fraction", "global_respread")
+            named = {k: preset[k] for k in ("global_fit_fraction", "global_respread", "loss_respread")
                      if k in preset and k not in over}  # fmt: skip
             if preset.get("n_global"):  # the preset's global start keeps its own count
                 g["mcl"] += f" (global start: {preset['n_global']})"

@@ -15,7 +15,7 @@ pid:
     stop_distance: 0.2
     slow_distance: 0.4
     time_to_collision: 1.0
-    margin: 0.1
+    margin: 0.2
     min_points: 1
     creep_speed: 0.05
     hold_dropped: True
@@ -31,7 +31,7 @@ steering:
     stop_distance: 0.2
     slow_distance: 0.4
     time_to_collision: 1.0
-    margin: 0.1
+    margin: 0.2
     min_points: 1
     creep_speed: 0.05
     hold_dropped: True
@@ -46,7 +46,7 @@ pure_pursuit:
     stop_distance: 0.2
     slow_distance: 0.4
     time_to_collision: 1.0
-    margin: 0.1
+    margin: 0.2
     min_points: 1
     creep_speed: 0.05
     hold_dropped: True
@@ -61,7 +61,7 @@ stanley:
     stop_distance: 0.2
     slow_distance: 0.4
     time_to_collision: 1.0
-    margin: 0.1
+    margin: 0.2
     min_points: 1
     creep_speed: 0.05
     hold_dropped: True

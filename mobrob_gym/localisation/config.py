@@ -232,9 +232,8 @@ class MclConfig:
     # v1 ids). At 0.3, kidnappings on v1's rooms (bench_localisation --v1, the row beside the
     # preset's): recovered 18/20 -> 20/20 (seeds 0-19, the tuning ones: 0.2-0.4 gave 17-20),
     # 37/40 -> 37/40 (seeds 20-59), median recovery 13-15 s -> 3-5 s, 95 %-ellipse coverage
-    # after recovery 0.51-0.52 -> 0.96-0.99. 0: never (v0 and every preset: it would change
-    # the v1 episodes where a tracking filter gets lost, and with them the shipped v1
-    # results; a candidate for the next version's preset). Needs global_respread > 0
+    # after recovery 0.51-0.52 -> 0.96-0.99. 0: never (v0, ideal); the realistic and harsh
+    # presets set 0.3 (mobrob_gym/localisation/realism.py). Needs global_respread > 0
     loss_respread: float = 0.0  # [-] in [0, 1]
     motion_noise: MotionNoiseConfig = field(default_factory=MotionNoiseConfig)
     sensors: SensorModelConfig = field(default_factory=SensorModelConfig)

@@ -131,8 +131,8 @@ def test_v1_global_and_kidnap_structure():
     assert 0 < ref["inside_after"] <= ref["n_after"]
     (run,) = rep.kidnap["runs"]
     assert run["jump"] > 1.0 and run["augmented_before"] < 0.3  # tracking before the kidnap
-    (extra,) = rep.kidnap["extras"]  # the preset with the re-spread after a loss, beside it
-    assert extra == "loss_respread=0.3" and run[f"{extra}_before"] < 0.3
+    (extra,) = rep.kidnap["extras"]  # the preset without the re-spread after a loss, beside it
+    assert extra == "loss_respread=0" and run[f"{extra}_before"] < 0.3
     assert 0 <= run[f"{extra}_inside_after"] <= run[f"{extra}_n_after"]
     text = bl.markdown_v1(rep)
     assert "v1 world" in text and "| augmented |" in text and "| rooms |" in text

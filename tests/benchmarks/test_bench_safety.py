@@ -40,10 +40,10 @@ def test_a_variant_changes_only_the_followers_safety_stop():
     env = gym.make("mobrob_gym/PathFollowTricycleFront-v1", disable_env_checker=True)
     try:
         own = VariantAgent("pid", {}).policy_for(env)
-        wide = VariantAgent("pid", {"margin": 0.15, "min_points": 2}).policy_for(env)
+        wide = VariantAgent("pid", {"margin": 0.25, "min_points": 2}).policy_for(env)
     finally:
         env.close()
-    assert own.safety.params.margin == 0.1 and wide.safety.params.margin == 0.15
+    assert own.safety.params.margin == 0.2 and wide.safety.params.margin == 0.25
     assert wide.safety.params.min_points == 2 and wide.safety.active
     assert wide.safety.half_width == pytest.approx(own.safety.half_width + 0.05)
     assert wide.safety.params.hold_dropped == own.safety.params.hold_dropped

@@ -70,7 +70,7 @@ def test_below_the_share_the_tracker_draws_as_without_the_option(room, scanner, 
     assert not loc._respreading
 
 
-def test_loss_respread_is_validated_and_off_in_the_presets() -> None:
+def test_loss_respread_is_validated_and_on_in_the_realistic_presets_only() -> None:
     for bad in (-0.1, 1.5, math.nan):
         with pytest.raises(ValueError, match="loss_respread"):
             from_mapping(LocaliserConfig, {"mcl": {"loss_respread": bad, "global_respread": 0.25}})
@@ -78,6 +78,7 @@ def test_loss_respread_is_validated_and_off_in_the_presets() -> None:
         from_mapping(LocaliserConfig, {"mcl": {"loss_respread": 0.3}})
     assert MclConfig().loss_respread == 0.0
     for vehicle in ("differential", "ackermann", "tricycle_front", "tricycle_rear"):
-        for preset in ("ideal", "realistic", "harsh"):
-            mcl = localiser_realism(preset, vehicle).get("mcl", {})
-            assert mcl.get("loss_respread", 0.0) == 0.0  # the v1 episodes stay as recorded
+        assert localiser_realism("ideal", vehicle).get("mcl", {}).get("loss_respread", 0.0) == 0.0
+        for preset in ("realistic", "harsh"):
+            mcl = from_mapping(LocaliserConfig, localiser_realism(preset, vehicle)).mcl
+            assert mcl.loss_respread == 0.3 and mcl.global_respread > 0.0  # a valid pair

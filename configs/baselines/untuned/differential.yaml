@@ -10,7 +10,7 @@ stop_turn_go:
     stop_distance: 0.2     # [m] gap ahead of the footprint: speed 0
     slow_distance: 0.4     # [m] braking starts here (at least)
     time_to_collision: 1.0 # [s] ... or this long before the stop line, at speed
-    margin: 0.1            # [m] added to the footprint's half-width
+    margin: 0.2            # [m] added to the footprint's half-width
     min_points: 1          # [-] returns in the zone needed to act
     creep_speed: 0.05      # [m/s] a scaled speed below this is 0
     hold_dropped: true     # a dropped beam keeps its previous scan's return
