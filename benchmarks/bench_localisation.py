@@ -717,8 +717,8 @@ def run_v1(seeds: Sequence[int], h: Horizons = V1, log: Callable[[str], None] = 
         t = time.perf_counter()
         g = measure_global("rooms", seeds, h, mcl=over, env_id=V1_ENV_ID, mode=mode)
         if mode == "global":
-            named = {k: preset[k] for k in ("global_fit_fraction", "global_respread", "loss_respread")
-                     if k in preset and k not in over}  # fmt: skip
+            keys = ("global_fit_fraction", "global_respread", "loss_respread")
+            named = {k: preset[k] for k in keys if k in preset and k not in over}
             if preset.get("n_global"):  # the preset's global start keeps its own count
                 g["mcl"] += f" (global start: {preset['n_global']})"
             g["mcl"] += "".join(f", {k}={v}" for k, v in named.items())
