@@ -1,6 +1,6 @@
 # Defaults of the classical followers for the ackermann vehicle, tuned on the v1
 # world's validation tracks (configs/sweep/baselines_v1_<controller>.yaml, 8 trials per
-# controller; commit 2154d1f; docs/baselines_results.md). The hand-set ones:
+# controller; commit 58dc43e; docs/baselines_results.md). The hand-set ones:
 # configs/baselines/untuned/ (names pid:untuned, ...). Each section overrides the
 # controller's Params dataclass; units as documented there.
 pid:

@@ -1,6 +1,6 @@
 # Defaults of the classical followers for the differential vehicle, tuned on the v1
 # world's validation tracks (configs/sweep/baselines_v1_<controller>.yaml, 8 trials per
-# controller; commit 2154d1f; docs/baselines_results.md). The hand-set ones:
+# controller; commit 58dc43e; docs/baselines_results.md). The hand-set ones:
 # configs/baselines/untuned/ (names pid:untuned, ...). Each section overrides the
 # controller's Params dataclass; units as documented there.
 stop_turn_go:
@@ -35,12 +35,12 @@ pid:
     creep_speed: 0.05
     hold_dropped: True
 steering:
-  cruise_speed: 0.6
-  radius: 0.06
-  prediction_time: 0.6
-  seek_ahead: 0.3
-  seek_gain: 2.5
-  regulated_min_radius: 0.9
+  cruise_speed: 0.6652938252250502
+  radius: 0.1351857838389543
+  prediction_time: 0.4064469832820399
+  seek_ahead: 0.20034730118633248
+  seek_gain: 5.433695521974522
+  regulated_min_radius: 1.1219929099857855
   safety:
     enabled: True
     stop_distance: 0.2
