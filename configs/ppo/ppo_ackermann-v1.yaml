@@ -50,9 +50,11 @@ mobrob_gym/PathFollowAckermann-v1:
 mobrob:
   # the zoo's is its --seed (default: random). Seed 0: of the two training seeds run with
   # this config (teacher pid; 0 and 1), the one whose best checkpoint scores higher by
-  # select_by (success, then return) on its 16 validation episodes (seed 0: 1.000 / 114.8 at
-  # 75k; seed 1: 1.000 / 109.2 at 50k), and it beat the stanley-cloned model shipped before
-  # (1.000 / 103.6) on the same 16 episodes: rules stated before the runs (docs/agents_v1.md)
+  # select_by (success, then return) on its 16 validation episodes, a rule stated before the
+  # runs. On the world of 2026-12-18 afternoon (the re-spread after a loss, the 0.2-m stop
+  # margin): seed 0 1.000 / 117.2 at 200k, seed 1 1.000 / 107.2 at 200k. That morning: seed 0
+  # 1.000 / 114.8 at 75k, seed 1 1.000 / 109.2 at 50k, and seed 0 beat the stanley-cloned
+  # model shipped before (1.000 / 103.6) on the same 16 episodes (docs/agents_v1.md)
   seed: 0
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test

@@ -38,12 +38,13 @@ mobrob_gym/PathFollow-v1:
 
 # mobrob train's own keys (the zoo skips this section).
 mobrob:
-  # the zoo's is its --seed (default: random). Seed 1: of the two training seeds run with
-  # this config on the world of 2026-12-18 (0 and 1, every vehicle alike), the one whose best
-  # checkpoint scores higher by select_by (success, then cross-track RMS) on its 4 validation
-  # episodes (seed 1: 1.000 / 0.024 m at 50k; seed 0: 1.000 / 0.027 m at 150k; docs/agents_v1.md),
-  # a rule stated before the runs
-  seed: 1
+  # the zoo's is its --seed (default: random). Seed 0: of the two training seeds run with
+  # this config (0 and 1, every vehicle alike), the one whose best checkpoint scores higher by
+  # select_by (success, then cross-track RMS) on its 4 validation episodes, a rule stated
+  # before the runs. On the world of 2026-12-18 afternoon (the re-spread after a loss, the
+  # 0.2-m stop margin): seed 0 1.000 / 0.026 m at 25k, seed 1 1.000 / 0.030 m at 125k (the
+  # morning's world: seed 1 shipped, 1.000 / 0.024 m at 50k; docs/agents_v1.md)
+  seed: 0
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
   eval_freq: 25_000              # [steps]

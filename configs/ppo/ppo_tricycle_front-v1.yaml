@@ -48,9 +48,10 @@ mobrob_gym/PathFollowTricycleFront-v1:
 mobrob:
   # the zoo's is its --seed (default: random). Seed 1: of the two training seeds run with this
   # config (0 and 1), the one whose best checkpoint scores higher by select_by on the 16
-  # validation episodes, a rule stated before the runs: on the world of 2026-12-18 seed 1's
-  # 100k 1.000 / 106.6 against seed 0's 175k 1.000 / 106.2 (before the people fix: 75k
-  # 1.000 / 104.5 against 125k 1.000 / 93.6; docs/agents_v1.md)
+  # validation episodes, a rule stated before the runs: on the world of 2026-12-18 afternoon
+  # (the re-spread after a loss, the 0.2-m stop margin) seed 1's 175k 1.000 / 114.5 against
+  # seed 0's 175k 1.000 / 111.7 (that morning: 100k 1.000 / 106.6 against 175k 1.000 / 106.2;
+  # before the people fix: 75k 1.000 / 104.5 against 125k 1.000 / 93.6; docs/agents_v1.md)
   seed: 1
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test

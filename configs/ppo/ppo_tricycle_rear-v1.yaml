@@ -39,7 +39,7 @@ mobrob_gym/PathFollowTricycleRear-v1:
 
 # mobrob train's own keys (the zoo skips this section).
 mobrob:
-  seed: 0                        # the zoo's is its --seed (default: random)
+  seed: 1                        # the zoo's is its --seed (default: random)
   vec_env: dummy
   eval_suite: configs/benchmark/validation.yaml  # model selection; the benchmark is the test
   eval_freq: 50_000              # [steps]
@@ -47,9 +47,10 @@ mobrob:
   # 2026-12-18: they could not tell a checkpoint that meets one person in 20 from one that
   # meets none; the steered vehicles' configs validate on 16 too). Rule stated before the
   # runs with it (2026-12-18 10:05 UTC): seeds 0 and 1 retrained with this config, the one
-  # whose best checkpoint scores higher by select_by (success, then XTE) ships. Seed 0 did
-  # (850k: 1.000, 0.036 m; seed 1's best 350k: 1.000, 0.040 m), the same 850k checkpoint as
-  # with 4 episodes, bit for bit (docs/agents_v1.md, "tricycle_rear")
+  # whose best checkpoint scores higher by select_by (success, then XTE) ships. That morning
+  # seed 0 did (850k: 1.000, 0.036 m; seed 1's best 350k: 1.000, 0.040 m); on the world of
+  # that afternoon (the re-spread after a loss, the 0.2-m stop margin) seed 1 does (1.0M:
+  # 1.000, 0.035 m; seed 0's best 550k: 1.000, 0.038 m; docs/agents_v1.md)
   eval_episodes: 8
   checkpoint_freq: 100_000       # [steps]
   keep_checkpoints: 3

@@ -30,7 +30,7 @@ mobrob_gym/PathFollow-v1:
       noise: 0.3
       epochs: 20
 mobrob:
-  seed: 1
+  seed: 0
   eval_suite: configs/benchmark/validation.yaml
   eval_freq: 25000
   eval_episodes: 2

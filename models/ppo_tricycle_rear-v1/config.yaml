@@ -26,7 +26,7 @@ mobrob_gym/PathFollowTricycleRear-v1:
         corners: 1.0
         figure_eight: 1.0
 mobrob:
-  seed: 0
+  seed: 1
   eval_suite: configs/benchmark/validation.yaml
   eval_freq: 50000
   eval_episodes: 8
