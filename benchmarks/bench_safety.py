@@ -12,7 +12,7 @@ the same for every variant up to the first step where the stop acts differently:
     python -m benchmarks.bench_safety                                  # front tricycle, Ackermann
     python -m benchmarks.bench_safety --quick                          # front tricycle, 2 a cell
     python -m benchmarks.bench_safety --vehicles tricycle_front --episodes 10 \\
-        --variants plain margin=0.2 --followers pid pure_pursuit stanley
+        --variants plain margin=0.1 --followers pid pure_pursuit stanley
 
 ``--env-kwargs`` changes the world (e.g. people who keep farther from the robot:
 ``--variants plain --env-kwargs '{"world": {"people": {"keep_clear": 1.2}}}'``).
@@ -127,7 +127,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--vehicles", nargs="+", default=["tricycle_front", "ackermann"],
                     choices=sorted(V1_VEHICLE_ENV_IDS))  # fmt: skip
     ap.add_argument("--followers", nargs="+", default=["pid", "pure_pursuit", "stanley"])
-    ap.add_argument("--variants", nargs="+", default=["plain", "margin=0.2"])
+    ap.add_argument("--variants", nargs="+", default=["plain", "margin=0.1"])  # 0.1: before
     ap.add_argument("--episodes", type=int, default=10, help="episodes per validation cell")
     ap.add_argument("--json", default=None, help="also write the rows to this file")
     ap.add_argument("--env-kwargs", type=json.loads, default=None,
