@@ -92,14 +92,15 @@ _REALISTIC: dict[str, Any] = {
         # kidnaps never re-spread (bench_localisation --v1; docs/localisation_results.md)
         "global_respread": 0.25,
         # a tracking filter that injects at least 30 % of its particles at one resampling
-        # (augmented MCL after a kidnapping; tracking injects at most 19 % at a time on the
-        # four v1 ids, 48 episodes probed) counts itself lost and re-spreads as after a global
-        # start until the next reset. Tuned beside the preset (seeds 0-19; 0.2-0.4 gave
-        # 17-20/20 kidnappings recovered within 30 s). As the preset (bench_localisation --v1,
-        # seeds 0-19 / 20-59): 17/20 and 37/40 recovered, median 3.6 / 4.3 s, the 95 % ellipse
-        # covering 0.96 / 0.98 of the steps after recovery; without it, on the same runs,
-        # 18/20 and 36/40, 11.9 / 12.6 s, 0.69 / 0.60 (docs/localisation_results.md). On since
-        # 2026-12-18, with the v1 baselines, models and leaderboards re-made on it
+        # (augmented MCL after a kidnapping; tracking injected at most 19 % at a time on the
+        # four v1 ids, 48 episodes probed before the people fix) counts itself lost and
+        # re-spreads as after a global start until the next reset. Tuned beside the preset
+        # (seeds 0-19; 0.2-0.4 gave 17-20/20 kidnappings recovered within 30 s). As the
+        # preset (bench_localisation --v1, seeds 0-19 / 20-59): 17/20 and 37/40 recovered,
+        # median 3.6 / 4.3 s, the 95 % ellipse covering 0.96 / 0.98 of the steps after
+        # recovery; without it, on the same runs, 18/20 and 36/40, 11.9 / 12.6 s, 0.69 / 0.60
+        # (docs/localisation_results.md). On since 2026-12-18, with the v1 baselines, models
+        # and leaderboards re-made on it
         "loss_respread": 0.3,
         # injection's draws in larger pools (the same distribution; augmented MCL injects on
         # most v1 steps, ~25 of 300 particles, so a 64-pose pool refilled every other step)
