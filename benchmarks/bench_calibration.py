@@ -226,11 +226,15 @@ def motion_residuals(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
 def summarise(episodes: Sequence[Mapping[str, Any]], dt: float) -> dict[str, Any]:
     """The module docstring's figures over ``episodes`` (control period ``dt`` [s])."""
     errs, deltas, covs, heads, scans, losses, steps = [], [], [], [], [], 0, 0
+    per_episode = []
     for ep in episodes:
         e = position_errors(ep["true"][:, :2], ep["est"][:, :2])
         errs.append(e)
         deltas.append(ep["est"][:, :2] - ep["true"][:, :2])
         covs.append(ep["cov"][:, :2, :2])
+        per_episode.append({"track": ep.get("track"), "seed": ep.get("seed"), "steps": e.size,
+                            "rmse": rmse(e), "coverage": coverage(deltas[-1], covs[-1]),
+                            "success": bool(ep["success"])})  # fmt: skip
         heads.append(wrap_angle(ep["est"][:, 2] - ep["true"][:, 2]))
         scans.append(np.asarray(ep.get("scan", np.zeros(e.size, bool)), bool))
         losses += loss_events(e)
@@ -252,6 +256,7 @@ def summarise(episodes: Sequence[Mapping[str, Any]], dt: float) -> dict[str, Any
         "person_collisions": float(np.mean([ep.get("person", False) for ep in episodes])),
         "episodes": len(episodes),
         "hours": hours,
+        "per_episode": per_episode,  # each episode's own RMSE [m] and coverage [-]
     }
 
 
@@ -281,13 +286,14 @@ def measure(
         episodes = []
         for track in tracks:
             for seed in seeds:
-                episodes.append(run_episode(env_id, {**kwargs, "track": track}, seed, controller))
+                ep = run_episode(env_id, {**kwargs, "track": track}, seed, controller)
+                episodes.append({**ep, "track": track, "seed": seed})
         dt = float(np.median(np.diff(episodes[0]["t"]))) if episodes[0]["t"].size > 1 else 0.05
         row = {"localiser": spec, **summarise(episodes, dt)}
         if motion:
             row["motion"] = motion_residuals(episodes)
         row["wall_s"] = time.perf_counter() - t0
-        log(f"{spec}: {row}")
+        log(f"{spec}: " + str({k: v for k, v in row.items() if k != "per_episode"}))
         rows.append(row)
     return rows
 
@@ -309,6 +315,17 @@ def table(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def per_episode_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Each episode of each row: its track, seed, steps, RMSE [m], coverage and success."""
+    lines = ["| localiser | track | seed | steps | RMSE [m] | 95 % coverage | success |",
+             "|---|---|---:|---:|---:|---:|---|"]  # fmt: skip
+    for r in rows:
+        for e in r["per_episode"]:
+            lines.append(f"| {r['localiser']} | {e['track']} | {e['seed']} | {e['steps']} "
+                         f"| {e['rmse']:.3f} | {e['coverage']:.3f} | {e['success']} |")  # fmt: skip
+    return "\n".join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--env-id", default="mobrob_gym/PathFollow-v0")
@@ -320,12 +337,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--controller", default="pid", help="the follower (baselines.make_controller)")
     ap.add_argument("--motion", action="store_true",
                     help="also print how the true motion differs from the odometry's")  # fmt: skip
+    ap.add_argument("--per-episode", action="store_true",
+                    help="also print each episode's RMSE and coverage (the pooled figure's "
+                    "spread: a few biased episodes move it)")  # fmt: skip
     ap.add_argument("--json", default=None, help="also write the rows to this file")
     args = ap.parse_args(argv)
     kwargs = json.loads(args.env_kwargs)
     rows = measure(args.env_id, kwargs, args.localisers, range(args.seeds), args.tracks,
                    args.realism, controller=args.controller, motion=args.motion)  # fmt: skip
     print(table(rows))
+    if args.per_episode:
+        print(per_episode_table(rows))
     for r in rows:
         if "motion" in r:
             print(f"{r['localiser']} motion residuals: "

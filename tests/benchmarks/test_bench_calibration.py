@@ -17,6 +17,7 @@ from benchmarks.bench_calibration import (
     loss_events,
     mahalanobis2,
     motion_residuals,
+    per_episode_table,
     rmse,
     summarise,
 )
@@ -80,6 +81,31 @@ def test_summarise_pools_the_episodes():
     assert row["hours"] == pytest.approx(2 * n * 0.05 / 3600)
     assert np.isnan(row["coverage_scan"])  # no step brought a scan
     assert row["sd_ratio"] == pytest.approx(1.0)  # std 0.1 m for an error of 0.1 m
+
+
+def test_per_episode_figures_make_up_the_pooled_coverage():
+    """One episode inside its ellipse on every step, one outside on every step (std 0.01 m for
+    a 0.1 m error) and twice as long: pooled 1/3, per episode 1 and 0, each with its own
+    RMSE, track and seed; the table lists both."""
+    n = 50
+    inside = {"t": np.arange(n) * 0.05, "true": np.zeros((n, 3)), "est": np.zeros((n, 3)),
+              "cov": np.broadcast_to(np.eye(3) * 0.01, (n, 3, 3)).copy(),
+              "cross_track": np.zeros(n), "success": True,
+              "track": "slalom", "seed": 3}  # fmt: skip
+    est = np.zeros((2 * n, 3))
+    est[:, 0] = 0.1
+    outside = {**inside, "t": np.arange(2 * n) * 0.05, "true": np.zeros((2 * n, 3)), "est": est,
+               "cov": np.broadcast_to(np.eye(3) * 1e-4, (2 * n, 3, 3)).copy(),
+               "cross_track": np.zeros(2 * n), "success": False, "seed": 4}  # fmt: skip
+    row = summarise([inside, outside], 0.05)
+    assert row["coverage"] == pytest.approx(1 / 3)
+    first, second = row["per_episode"]
+    assert (first["coverage"], first["rmse"], first["steps"]) == (1.0, 0.0, n)
+    assert second["coverage"] == 0.0 and second["rmse"] == pytest.approx(0.1)
+    assert (second["track"], second["seed"], second["success"]) == ("slalom", 4, False)
+    text = per_episode_table([{"localiser": "mcl", **row}])
+    assert "| mcl | slalom | 3 | 50 | 0.000 | 1.000 | True |" in text
+    assert "| mcl | slalom | 4 | 100 | 0.100 | 0.000 | False |" in text
 
 
 def test_scan_step_coverage_leaves_out_the_inflated_steps():
