@@ -94,7 +94,7 @@ def replay(env_id: str, record: dict[str, Any]) -> dict[str, Any]:
             steps += 1
             if term or trunc:
                 break
-        pp = env.unwrapped._episode.world.people
+        pp = env.unwrapped.episode_view.world.people  # the live world, read after the end
         what = "no people" if pp is None else classify(
             info["true_pose"], pp.positions, pp.velocities, pp.radii, pp.modes, pp.s,
             pp.length, ctrl.safety.half_width)  # fmt: skip
