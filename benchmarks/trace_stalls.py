@@ -12,6 +12,12 @@ count)::
 
     python -m benchmarks.trace_stalls                          # the four v1 boards in reports/
     python -m benchmarks.trace_stalls --vehicles ackermann --json stalls.json
+    python -m benchmarks.trace_stalls --env-kwargs '{"episode": {"stall_time": 60}}'  # what if
+
+With ``--env-kwargs`` the episodes run in a changed world (``gym.make`` keywords), so they
+differ from the records from the first step the change touches: a "what if" (does the robot
+get through when the stall clock runs longer than the 50-s episode?), each reported with its
+new ending (``success`` among them).
 
 PPO rows are left out (their stop is the same, but replaying them needs the model's
 observation pipeline; ``mobrob eval`` on the cell is the way for them).
@@ -78,13 +84,17 @@ def failures(results: Path) -> list[dict[str, Any]]:
             if not e["success"] and not e["collision"]]  # fmt: skip
 
 
-def replay(env_id: str, record: dict[str, Any]) -> dict[str, Any]:
-    """Run ``record``'s episode again (its agent, track, localiser, seed) and classify the end."""
+def replay(
+    env_id: str, record: dict[str, Any], env_kwargs: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """Run ``record``'s episode again (its agent, track, localiser, seed; ``env_kwargs`` on top)
+    and classify the end."""
     import gymnasium as gym
 
     from baselines import make_controller
 
-    env = gym.make(env_id, track=record["track"], localiser=record["localiser"])
+    kwargs = {**(env_kwargs or {}), "track": record["track"], "localiser": record["localiser"]}
+    env = gym.make(env_id, **kwargs)
     try:
         ctrl = make_controller(record["agent"], env.unwrapped)
         obs, _ = env.reset(seed=int(record["seed"]))
@@ -98,12 +108,13 @@ def replay(env_id: str, record: dict[str, Any]) -> dict[str, Any]:
         what = "no people" if pp is None else classify(
             info["true_pose"], pp.positions, pp.velocities, pp.radii, pp.modes, pp.s,
             pp.length, ctrl.safety.half_width)  # fmt: skip
-        end = ("stalled" if info.get("stalled") else "lost" if info.get("lost")
-               else "time limit" if trunc else "other")  # fmt: skip
+        success = bool(info.get("is_success"))
+        end = ("success" if success else "stalled" if info.get("stalled")
+               else "lost" if info.get("lost") else "time limit" if trunc else "other")  # fmt: skip
     finally:
         env.close()
     return {**record, "replayed_steps": steps, "same": steps == record["steps"], "end": end,
-            "in_the_zone": what}  # fmt: skip
+            "replayed_progress": float(info["progress"]), "in_the_zone": what}  # fmt: skip
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -111,6 +122,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--reports", default="reports", help="folder of the v1_<vehicle> boards")
     ap.add_argument("--vehicles", nargs="+", default=sorted(V1_VEHICLE_ENV_IDS),
                     choices=sorted(V1_VEHICLE_ENV_IDS))  # fmt: skip
+    ap.add_argument("--env-kwargs", type=json.loads, default=None,
+                    help="gym.make keywords on top of the record's, as JSON: a what-if world, "
+                    "e.g. '{\"episode\": {\"stall_time\": 60}}'")  # fmt: skip
     ap.add_argument("--json", default=None, help="also write the rows to this file")
     args = ap.parse_args(argv)
     rows, missing = [], []
@@ -121,11 +135,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             continue
         for results in sorted(folder.glob("*.json")):
             for record in failures(results):
-                row = replay(V1_VEHICLE_ENV_IDS[vehicle], record)
+                row = replay(V1_VEHICLE_ENV_IDS[vehicle], record, args.env_kwargs)
                 rows.append({"vehicle": vehicle, **row})
+                note = "" if row["same"] or args.env_kwargs else " (the replay differs!)"
                 print(f"{vehicle} {row['agent']} {row['cell']} {row['seed']}: {row['end']} at "
-                      f"{row['final_progress']:.3f} of the track, {row['in_the_zone']}"
-                      + ("" if row["same"] else " (replay differs from the record!)"))  # fmt: skip
+                      f"{row['replayed_progress']:.3f} of the track after {row['replayed_steps']}"
+                      f" steps, {row['in_the_zone']}{note}")  # fmt: skip
     if missing:
         ap.error(f"no leaderboard results in {', '.join(missing)}: run scripts/leaderboard_v1.sh "
                  "first, or pass --reports")  # fmt: skip
