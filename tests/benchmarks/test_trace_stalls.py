@@ -61,3 +61,24 @@ def test_failures_are_the_followers_unsuccessful_episodes_without_a_collision(tm
     assert only["agent"] == "pid" and only["seed"] == 8
     path.write_text(json.dumps({**doc, "agent": "ppo:ppo_ackermann-v1/best_model"}))
     assert failures(path) == []  # PPO rows are not replayed here
+
+
+def test_a_replay_is_the_recorded_episode_step_for_step():
+    """A genuine record (mobrob eval's, one hairpin episode of pid on v1 under the oracle)
+    replays to the same step count; a what-if world is reported with its own ending."""
+    from agents.evaluate import _record_dict, evaluate
+    from agents.policies import load_agent
+    from agents.suite import load_suite
+    from benchmarks.trace_stalls import replay
+
+    suite = load_suite("configs/benchmark/default.yaml").replace(
+        tracks=("hairpin",), localisers=("oracle",), episodes=1
+    )
+    (rec,) = evaluate(load_agent("pid"), suite, record="none").episodes
+    row = replay("mobrob_gym/PathFollow-v1", {**_record_dict(rec), "agent": "pid"})
+    assert row["same"] and row["replayed_steps"] == rec.steps
+    assert rec.success and row["end"] == "success"  # pid completes this hairpin episode
+    assert row["replayed_progress"] == rec.final_progress
+    short = replay("mobrob_gym/PathFollow-v1", {**_record_dict(rec), "agent": "pid"},
+                   {"episode": {"time_limit": 2.0}})  # fmt: skip
+    assert short["end"] == "time limit" and short["replayed_steps"] == 40 and not short["same"]
