@@ -5,10 +5,10 @@ A leaderboard (``scripts/leaderboard_v1.sh``) keeps every episode's record in
 ``final_progress``), not why it ended. This replays each follower's episode that ended
 without success or collision on the board's v1 id, the same track, localiser and seed, says
 how it ended (``time limit``; ``stalled``: the stall clock, 10 s without progress; ``lost``:
-off the corridor) and what is in the follower's safety-stop zone at the last step
-(:func:`classify`): a person (beside-walker at its lane's end, beside-walker, wanderer;
-standing or walking) or nothing. The replay is checked against the record (the same step
-count)::
+off the corridor; in a what-if world also ``success`` or ``collision``) and what is in the
+follower's safety-stop zone at the last step (:func:`classify`): a person (beside-walker at
+its lane's end, beside-walker, wanderer; standing or walking) or nothing. The replay is
+checked against the record (the same step count)::
 
     python -m benchmarks.trace_stalls                          # the four v1 boards in reports/
     python -m benchmarks.trace_stalls --vehicles ackermann --json stalls.json
@@ -109,8 +109,9 @@ def replay(
             info["true_pose"], pp.positions, pp.velocities, pp.radii, pp.modes, pp.s,
             pp.length, ctrl.safety.half_width)  # fmt: skip
         success = bool(info.get("is_success"))
-        end = ("success" if success else "stalled" if info.get("stalled")
-               else "lost" if info.get("lost") else "time limit" if trunc else "other")  # fmt: skip
+        end = ("success" if success else "collision" if info.get("collision")
+               else "stalled" if info.get("stalled") else "lost" if info.get("lost")
+               else "time limit" if trunc else "other")  # fmt: skip
     finally:
         env.close()
     return {**record, "replayed_steps": steps, "same": steps == record["steps"], "end": end,
