@@ -6,7 +6,8 @@ A leaderboard (``scripts/leaderboard_v1.sh``) keeps every episode's record in
 without success or collision on the board's v1 id, the same track, localiser and seed, says
 how it ended (``time limit``; ``stalled``: the stall clock, 10 s without progress; ``lost``:
 off the corridor; in a what-if world also ``success`` or ``collision``) and what is in the
-follower's safety-stop zone at the last step (:func:`classify`): a person (beside-walker at
+follower's safety-stop zone at the last step (:func:`classify`; the zone taken straight ahead,
+the stop's half-width either side, not along the commanded arc): a person (beside-walker at
 its lane's end, beside-walker, wanderer; standing or walking) or nothing. The replay is
 checked against the record (the same step count)::
 
@@ -36,8 +37,8 @@ from typing import Any
 import numpy as np
 
 from mobrob_gym.envs import V1_VEHICLE_ENV_IDS
+from mobrob_gym.world.people import BESIDE  # the walking mode of a beside-walker
 
-BESIDE = 0  # mobrob_gym.world.people's walking mode of a beside-walker
 AHEAD = (-0.2, 1.2)  # [m] the span ahead of the reference point searched for a person
 END_TOLERANCE = 0.05  # [m] a beside-walker this close to its lane's end is "at its end"
 

@@ -11,9 +11,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repo root: `benchmarks`
 
-from benchmarks.trace_stalls import BESIDE, classify, failures
-
-WANDER = 1
+from benchmarks.trace_stalls import classify, failures
+from mobrob_gym.world.people import BESIDE, WANDER
 
 
 def _people(xy, v=None, modes=None, s=None):
