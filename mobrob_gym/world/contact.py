@@ -18,8 +18,9 @@ from __future__ import annotations
 import math
 
 from mobrob_gym.jit import kernel
+from mobrob_gym.world.ground import mu_point
 
-__all__ = ["COLUMNS", "N_STATE", "contact_substep"]
+__all__ = ["COLUMNS", "N_STATE", "contact_on_floor", "contact_substep"]
 
 # The wheel-state table's columns: contact impulses, spin, the substep's effective spin
 # inertia and impulse limit, the motor duty; the steering-dependent geometry; the constants.
@@ -163,3 +164,26 @@ def contact_substep(
     fx = (u - u0) * m_dt
     fy = (v - v0) * m_dt
     return c * fx - s * fy, s * fx + c * fy, (w - w0) / (inv_i * dt)
+
+
+@kernel
+def contact_on_floor(
+    st, n_driven, n_passive, dt, table, base, mu_rows, x0, y0, ang, w, vx, vy, inv_m, inv_i, mass
+):  # pragma: no cover - compiled
+    """:func:`contact_substep` at the floor friction under each wheel: ``mu_rows`` (one entry
+    per row of ``st``) gets the friction under each row's contact point ``(RX, RY)`` of the
+    body at ``(x0, y0)`` [m] (its origin, the centre of gravity), heading ``ang`` [rad], from
+    the patch ``table`` over the base friction ``base`` (:func:`~mobrob_gym.world.ground.
+    mu_point`, the arithmetic of ``Ground.mu_under``); then the substep with them. One call
+    for what ``Vehicle.apply_forces(dt, ground.mu_under(...))`` does in two: the same floats
+    (without patches every row gets ``base``, which is what one friction for every wheel
+    gives)."""
+    c = math.cos(ang)
+    s = math.sin(ang)
+    for i in range(n_driven + n_passive):
+        rx = st[i, RX]
+        ry = st[i, RY]
+        mu_rows[i] = mu_point(table, base, x0 + c * rx - s * ry, y0 + s * rx + c * ry)
+    return contact_substep(
+        st, n_driven, n_passive, dt, 0.0, mu_rows, ang, w, vx, vy, inv_m, inv_i, mass
+    )

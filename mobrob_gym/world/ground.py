@@ -124,6 +124,13 @@ class Ground:
         object.__setattr__(self, "_table", _patch_table(self.patches))
 
     @property
+    def patch_table(self) -> np.ndarray:
+        """The patches as rows ``[kind, a, b, c, d, mu]`` (kind 0 a circle ``(x, y, radius)``,
+        kind 1 a rectangle ``(xmin, ymin, xmax, ymax)``; ``(0, 6)`` without patches): what the
+        compiled look-ups (:func:`mu_point`) read, read-only."""
+        return self._table
+
+    @property
     def uniform(self) -> bool:
         """True when the friction is the same everywhere (no patches)."""
         return not self.patches
@@ -170,11 +177,13 @@ def _patch_table(patches: tuple[Patch, ...]) -> np.ndarray:
         else (1.0, p.xmin, p.ymin, p.xmax, p.ymax, p.mu)
         for p in patches
     ]
-    return np.array(rows, dtype=np.float64).reshape(-1, 6)
+    table = np.array(rows, dtype=np.float64).reshape(-1, 6)
+    table.flags.writeable = False
+    return table
 
 
 @inline_kernel
-def _mu_point(table, base, x, y):  # pragma: no cover - compiled
+def mu_point(table, base, x, y):  # pragma: no cover - compiled
     """The friction at ``(x, y)``: the last patch of ``table`` (rows as in
     :func:`_patch_table`) that contains it, else ``base``; the comparisons of ``contains``."""
     mu = base
@@ -192,9 +201,9 @@ def _mu_point(table, base, x, y):  # pragma: no cover - compiled
 
 @kernel
 def _mu_at(table, base, xy, out):  # pragma: no cover - compiled
-    """``out[i]``: the friction at ``xy[i]`` (:func:`_mu_point`)."""
+    """``out[i]``: the friction at ``xy[i]`` (:func:`mu_point`)."""
     for i in range(xy.shape[0]):
-        out[i] = _mu_point(table, base, xy[i, 0], xy[i, 1])
+        out[i] = mu_point(table, base, xy[i, 0], xy[i, 1])
 
 
 @kernel
@@ -206,4 +215,4 @@ def _mu_under(table, base, x0, y0, angle, offsets, out):  # pragma: no cover - c
     for i in range(offsets.shape[0]):
         rx = offsets[i, 0]
         ry = offsets[i, 1]
-        out[i] = _mu_point(table, base, x0 + c * rx - s * ry, y0 + s * rx + c * ry)
+        out[i] = mu_point(table, base, x0 + c * rx - s * ry, y0 + s * rx + c * ry)

@@ -39,7 +39,7 @@ import numpy as np
 import pymunk
 
 from mobrob_gym.angles import wrap_angle
-from mobrob_gym.world.contact import N_STATE, contact_substep
+from mobrob_gym.world.contact import N_STATE, contact_on_floor, contact_substep
 from mobrob_gym.world.kinematics import OdometryModel
 from mobrob_gym.world.wheels import DriveParams, Wheel
 
@@ -221,6 +221,7 @@ class Vehicle:
             w.attach(self._wheel_state, row)
         self._wheel_rows = np.array([order.index(w) for w in wheels], dtype=np.int64)
         self._contact_counts = (len(self._driven), len(self._passive))
+        self._mu_rows = np.zeros(len(order))  # run_substeps' friction per row (scratch)
         self._max_accel = drive.max_wheel_accel
         # Steering servo (rate 0: none, as for differential drive).
         self._steer_rate = spec.max_steer_rate
@@ -313,6 +314,45 @@ class Vehicle:
         )  # fmt: skip
         _set_force(ptr, (fx, fy))
         _set_torque(ptr, torque)
+
+    def run_substeps(self, space: pymunk.Space, ground: Any, n: int, dt: float) -> None:
+        """``n`` physics substeps of ``dt`` [s] in ``space`` on the floor ``ground`` (a
+        :class:`~mobrob_gym.world.ground.Ground`): each is :meth:`apply_forces` at the friction
+        under each wheel (``ground.mu_under`` at the body's pose), then ``space.step(dt)``.
+
+        The world's hot loop: the floor look-up and the contact are one compiled call a
+        substep (:func:`~mobrob_gym.world.contact.contact_on_floor`), with the arithmetic of
+        the two calls it replaces, so the episodes are the same bit for bit
+        (``tests/world/test_contact.py``); a floor without patches takes the plain
+        :func:`~mobrob_gym.world.contact.contact_substep` with its one friction."""
+        st = self._wheel_state
+        n_driven, n_passive = self._contact_counts
+        table = ground.patch_table
+        base = float(ground.mu)
+        mu_rows = self._mu_rows
+        inv_m, inv_i, mass = self._inv_mass, self._inv_moment, self.mass
+        steered = self._steer_rate > 0.0
+        ptr = _handle(self.body)
+        patched = table.shape[0] > 0
+        for _ in range(n):
+            self._elapsed += dt
+            if steered:
+                self._steer_substep(dt)
+            vel = _get_vel(ptr)
+            if patched:
+                pos = _get_pos(ptr)
+                fx, fy, torque = contact_on_floor(
+                    st, n_driven, n_passive, dt, table, base, mu_rows, pos.x, pos.y,
+                    _get_angle(ptr), _get_ang_vel(ptr), vel.x, vel.y, inv_m, inv_i, mass,
+                )  # fmt: skip
+            else:  # one friction for every wheel: the plain substep
+                fx, fy, torque = contact_substep(
+                    st, n_driven, n_passive, dt, base, _NO_MU, _get_angle(ptr),
+                    _get_ang_vel(ptr), vel.x, vel.y, inv_m, inv_i, mass,
+                )  # fmt: skip
+            _set_force(ptr, (fx, fy))
+            _set_torque(ptr, torque)
+            space.step(dt)
 
     def _steer_substep(self, dt: float) -> None:
         """Rate-limited steering servo: move toward the target by at most rate * dt."""

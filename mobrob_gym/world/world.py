@@ -50,7 +50,7 @@ from mobrob_gym.config import (
 from mobrob_gym.world.clutter import Clutter
 from mobrob_gym.world.ground import Ground
 from mobrob_gym.world.people import COLLISION_PERSON, People
-from mobrob_gym.world.vehicle_base import COLLISION_ROBOT, Vehicle, _get_angle, _get_pos, _handle
+from mobrob_gym.world.vehicle_base import COLLISION_ROBOT, Vehicle
 
 __all__ = ["COLLISION_PERSON", "COLLISION_WALL", "PhysicsConfig", "World"]
 
@@ -339,14 +339,7 @@ class World:
     def substep(self) -> None:
         """One physics substep: wheel forces at the floor friction under each wheel, then
         pymunk."""
-        dt = self.config.dt
-        veh = self.vehicle
-        ground = self.ground
-        if ground.patches:
-            veh.apply_forces(dt, ground.mu_at_wheels(veh.wheel_positions()))
-        else:
-            veh.apply_forces(dt, ground.mu)
-        self.space.step(dt)
+        self.vehicle.run_substeps(self.space, self.ground, 1, self.config.dt)
 
     def body_centre(self) -> np.ndarray:
         """``(x, y)`` [m] of the centre of the robot's footprint rectangle: what people keep
@@ -371,21 +364,7 @@ class World:
             self._person_log.touching = False
             people.step(n_substeps * dt, self.body_centre())
         self.vehicle.control_update(n_substeps * dt)
-        veh = self.vehicle
-        space = self.space
-        ground = self.ground
-        if ground.patches:
-            offsets = np.array([(w.rx, w.ry) for w in veh.wheels])
-            ptr = _handle(veh.body)
-            for _ in range(n_substeps):
-                pos = _get_pos(ptr)
-                veh.apply_forces(dt, ground.mu_under(pos.x, pos.y, _get_angle(ptr), offsets))
-                space.step(dt)
-        else:
-            mu = float(ground.mu)
-            for _ in range(n_substeps):
-                veh.apply_forces(dt, mu)
-                space.step(dt)
+        self.vehicle.run_substeps(self.space, self.ground, n_substeps, dt)
         self.time += n_substeps * dt
         self.collided = log.touching
         if people is not None:

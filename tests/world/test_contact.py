@@ -8,7 +8,7 @@ import pickle
 import numpy as np
 import pytest
 
-from mobrob_gym.world import VEHICLE_KINDS, Ground, World, make_vehicle
+from mobrob_gym.world import VEHICLE_KINDS, CirclePatch, Ground, RectPatch, World, make_vehicle
 from mobrob_gym.world.contact import COLUMNS, contact_substep
 
 
@@ -205,3 +205,40 @@ def test_apply_forces_maps_per_wheel_friction_to_the_table_rows() -> None:
         np.testing.assert_array_equal(veh._wheel_state[rows], clone._wheel_state[rows])
     veh.apply_forces(0.02, np.float64(0.4))  # a numpy scalar: one friction for every wheel
     assert veh.wheels[1].lim == pytest.approx(0.4 * veh.wheels[1].load * 0.02)
+
+
+@pytest.mark.parametrize("kind", ["differential", "tricycle_front", "tricycle_rear", "ackermann"])
+@pytest.mark.parametrize("patched", [False, True])
+def test_run_substeps_is_apply_forces_at_the_floor_then_pymunk(kind, patched) -> None:
+    """``Vehicle.run_substeps`` (one compiled call a substep) gives the body, the wheel table
+    and the steering of the two calls it replaces, ``apply_forces(dt, ground.mu_under(...))``
+    (or the one friction without patches) then ``space.step(dt)``, bit for bit, over control
+    steps that drive the wheels across patches of several frictions."""
+    patches = (CirclePatch(0.6, 0.0, 0.3, 0.2), RectPatch(1.0, -0.5, 1.6, 0.5, 0.05),
+               CirclePatch(2.0, 0.2, 0.5, 0.4)) if patched else ()  # fmt: skip
+    ground = Ground(0.8, patches)
+    worlds = [World(None, make_vehicle(kind), ground=ground) for _ in range(2)]
+    dt = worlds[0].config.dt
+    rng = np.random.default_rng(3)
+    seen = set()  # the frictions the wheels stood on
+    for step in range(60):
+        a = (float(rng.uniform(0.3, 1.0)), float(rng.uniform(-1.0, 1.0)))
+        for w in worlds:
+            w.vehicle.apply_action(*a)
+            w.vehicle.control_update(5 * dt)
+        new, old = worlds
+        new.vehicle.run_substeps(new.space, ground, 5, dt)
+        veh, body = old.vehicle, old.vehicle.body
+        offsets = np.array([(w.rx, w.ry) for w in veh.wheels])
+        for _ in range(5):
+            pos = body.position
+            mu = ground.mu_under(pos.x, pos.y, body.angle, offsets) if patched else 0.8
+            seen.update(np.atleast_1d(mu).tolist())
+            veh.apply_forces(dt, mu)
+            old.space.step(dt)
+        for attr in ("position", "velocity", "angle", "angular_velocity"):
+            assert getattr(new.vehicle.body, attr) == getattr(old.vehicle.body, attr), (step, attr)
+        np.testing.assert_array_equal(new.vehicle._wheel_state, old.vehicle._wheel_state)
+        assert new.vehicle.steering_angle == old.vehicle.steering_angle
+        assert new.vehicle._elapsed == old.vehicle._elapsed
+    assert len(seen) >= (3 if patched else 1)  # the wheels crossed two patches at least
