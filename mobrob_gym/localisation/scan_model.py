@@ -37,7 +37,12 @@ import math
 import numpy as np
 
 from mobrob_gym.localisation.likelihood_field import LikelihoodField
-from mobrob_gym.localisation.mcl_kernels import ScanTables, beam_skip_table, scan_loglik_ranges
+from mobrob_gym.localisation.mcl_kernels import (
+    ScanTables,
+    beam_skip_table,
+    converged_count,
+    scan_loglik_ranges,
+)
 
 __all__ = ["ScanLikelihood", "beam_skip_mask", "converged", "explained_fit"]
 
@@ -67,12 +72,16 @@ def converged(particles: np.ndarray, distance: float, fraction: float = 1.0) -> 
     """AMCL's convergence test (``pf_update_converged``), robust to a few outliers: True when
     at least ``fraction`` of the particles ``(N, 3)`` lie within ``distance`` [m] of the
     particles' median along each axis (AMCL: every particle, of the mean). ``distance`` 0:
-    always True (beam skipping whatever the belief)."""
+    always True (beam skipping whatever the belief). Compiled
+    (:func:`~mobrob_gym.localisation.mcl_kernels.converged_count`; the numpy expression it
+    replaced is the reference in ``tests/localisation/test_beam_skip.py``)."""
     if distance <= 0.0:
         return True
-    xy = particles[:, :2]
-    inside = np.all(np.abs(xy - np.median(xy, axis=0)) <= distance, axis=1)
-    return bool(np.count_nonzero(inside) >= fraction * xy.shape[0])
+    p = particles
+    if type(p) is not np.ndarray or p.dtype != np.float64 or not p.flags.c_contiguous:
+        p = np.ascontiguousarray(p, dtype=np.float64)
+    n = p.shape[0]
+    return bool(converged_count(p, float(distance), np.empty(n)) >= fraction * n)
 
 
 def beam_skip_mask(

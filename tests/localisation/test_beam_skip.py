@@ -73,6 +73,43 @@ def test_converged_is_amcls_test_with_room_for_outliers():
         from_mapping(LocaliserConfig, {"mcl": {"n_global": -1}})
 
 
+def _converged_numpy(particles, distance, fraction=1.0):
+    """The numpy expression the compiled test replaced (its reference)."""
+    if distance <= 0.0:
+        return True
+    xy = particles[:, :2]
+    inside = np.all(np.abs(xy - np.median(xy, axis=0)) <= distance, axis=1)
+    return bool(np.count_nonzero(inside) >= fraction * xy.shape[0])
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # numpy's median of a column with NaN
+def test_compiled_convergence_test_decides_as_the_numpy_one():
+    """Odd and even counts, ties, particles on the distance's edge, a NaN, strided input:
+    the same verdict as the numpy reference on every set, and both verdicts occur."""
+    from mobrob_gym.localisation.mcl_kernels import converged_count
+
+    rng = np.random.default_rng(4)
+    verdicts = set()
+    for trial in range(400):
+        n = int(rng.integers(1, 400))
+        p = rng.normal(rng.uniform(-5, 5), rng.uniform(0.01, 1.0), (n, 3))
+        if trial % 5 == 0:  # ties and points exactly on the edge of the box
+            p[:, :2] = np.round(p[:, :2], 1)
+        if trial % 37 == 0:
+            p[rng.integers(n), int(rng.integers(2))] = np.nan
+        distance, fraction = float(rng.uniform(0.05, 1.5)), float(rng.uniform(0.5, 1.0))
+        want = _converged_numpy(p, distance, fraction)
+        assert converged(p, distance, fraction) == want, trial
+        verdicts.add(want)
+        if trial % 7 == 0:  # a strided view is copied, not misread
+            wide = np.hstack([p, p])[:, ::2]
+            assert converged(wide, distance, fraction) == _converged_numpy(wide, distance, fraction)
+    assert verdicts == {True, False}
+    med = np.median(p[:, :2], axis=0)
+    inside = np.all(np.abs(p[:, :2] - med) <= 0.3, axis=1).sum()
+    assert converged_count(p, 0.3, np.empty(p.shape[0])) == inside  # the count itself
+
+
 def _localiser(room, diff_model, scan_cfg, **mcl):
     cfg = {"mcl": {"scan": {"beam_skip": True}, "augmented": False, **mcl}}
     return make_localiser("mcl", diff_model, room, RangeScanner(scan_cfg, room), cfg,
