@@ -425,14 +425,15 @@ class People:
         if n == 0:
             return
         u = self.rng.random((n, 3))
-        walk_step(period, float(robot_xy[0]), float(robot_xy[1]), cfg.yield_distance,
-                  cfg.keep_clear, u,
-                  self.modes, self.s, self.o, self.dir, self.side, self.crossing, self.dwell,
-                  self.speed, self.positions, self._old, self.velocities, self.goal,
-                  self._arrived, self._profile, _PROFILE_DS, self._cum, self._pts, self._nrm,
-                  self._seg_len, self.length, self.closed, self._cos_cross, self._sin_cross,
-                  cfg.dwell_prob, cfg.dwell_max, -math.expm1(-cfg.cross_rate * period))  # fmt: skip
-        if self._arrived.any():
+        arrived = walk_step(
+            period, float(robot_xy[0]), float(robot_xy[1]), cfg.yield_distance, cfg.keep_clear,
+            u, self.modes, self.s, self.o, self.dir, self.side, self.crossing, self.dwell,
+            self.speed, self.positions, self._old, self.velocities, self.goal, self._arrived,
+            self._profile, _PROFILE_DS, self._cum, self._pts, self._nrm, self._seg_len,
+            self.length, self.closed, self._cos_cross, self._sin_cross, cfg.dwell_prob,
+            cfg.dwell_max, -math.expm1(-cfg.cross_rate * period),
+        )  # fmt: skip
+        if arrived:
             for j in np.flatnonzero(self._arrived):
                 away = self._arrived[j] == 2 or self._away[j]
                 self._arrive(int(j), u, robot_xy if away else None)

@@ -128,7 +128,8 @@ def walk_step(period, robot_x, robot_y, yield_distance, keep_clear, u, modes, s,
     side), a wanderer gets ``arrived`` 2 (the caller sends it to another waypoint after a
     short pause), so that a robot waiting for the person is not waited for in turn;
     ``keep_clear`` 0 never blocks. ``old`` gets
-    the positions before, ``velocities`` the step's."""
+    the positions before, ``velocities`` the step's. Returns how many have ``arrived`` set."""
+    n_arrived = 0
     for i in range(modes.shape[0]):
         ox = positions[i, 0]
         oy = positions[i, 1]
@@ -173,3 +174,6 @@ def walk_step(period, robot_x, robot_y, yield_distance, keep_clear, u, modes, s,
                         arrived[i] = 2
         velocities[i, 0] = (positions[i, 0] - ox) / period
         velocities[i, 1] = (positions[i, 1] - oy) / period
+        if arrived[i] != 0:
+            n_arrived += 1
+    return n_arrived
