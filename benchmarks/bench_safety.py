@@ -38,9 +38,11 @@ from agents.errors import UsageError
 from agents.evaluate import evaluate
 from agents.policies import BaselineAgent
 from agents.suite import load_suite, with_env_id
+from baselines import applies_to
 from baselines.safety import SafetyStop, SafetyStopParams
 from mobrob_gym.config import from_mapping
 from mobrob_gym.envs import V1_VEHICLE_ENV_IDS
+from mobrob_gym.world import make_vehicle
 
 
 def parse_variant(text: str) -> dict[str, Any]:
@@ -146,7 +148,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         ap.error(str(exc))
     rows = []
     for vehicle in args.vehicles:
+        spec = make_vehicle(vehicle).spec
         for follower in args.followers:
+            if not applies_to(follower, spec):  # stop_turn_go on a steered vehicle
+                print(f"({follower} cannot drive the {vehicle} vehicle: skipped)", flush=True)
+                continue
             for variant in args.variants:
                 rows.append(measure(vehicle, follower, variant, args.episodes, args.env_kwargs))
                 print(table(rows[-1:]).splitlines()[-1], flush=True)

@@ -56,7 +56,8 @@ def classify(
     """The first person whose disc reaches into the zone ``half_width`` [m] either side of the
     robot's heading line, between ``AHEAD`` [m] of its reference point ``pose`` (x [m], y [m],
     theta [rad]), as a label: ``"beside-walker at its lane's end"`` (a beside-walker within
-    ``END_TOLERANCE`` of either end of its lane, ``lane_s`` [m] of ``lane_length`` [m]), else
+    ``END_TOLERANCE`` of either end of its lane, ``lane_s`` [m] of ``lane_length`` [m], where
+    the lane ends: ``People.lane_end``), else
     ``"beside-walker, standing"`` / ``"..., walking"`` or ``"wanderer, standing"`` / ``"...,
     walking"`` (standing: zero velocity); ``"nothing near"`` if no disc is there."""
     x, y, th = (float(v) for v in pose[:3])
@@ -108,7 +109,7 @@ def replay(
         pp = env.unwrapped.episode_view.world.people  # the live world, read after the end
         what = "no people" if pp is None else classify(
             info["true_pose"], pp.positions, pp.velocities, pp.radii, pp.modes, pp.s,
-            pp.length, ctrl.safety.half_width)  # fmt: skip
+            pp.lane_end, ctrl.safety.half_width)  # fmt: skip
         success = bool(info.get("is_success"))
         end = ("success" if success else "collision" if info.get("collision")
                else "stalled" if info.get("stalled") else "lost" if info.get("lost")

@@ -13,11 +13,12 @@ Two kinds of walker (``beside_fraction`` of them walk beside the path, the rest 
 
 - **Beside the path.** A person keeps a lane at ``lane`` [m] (drawn from ``lane_offset``) to
   one side of the centre line and walks along it (either direction; an open path's end turns
-  them round). Where a wall or clutter blocks the lane, the person steps in towards the path,
-  never closer than ``min_offset`` [m] (the lane's profile along the path, worked out once:
-  the largest offset up to the lane with free space all the way in from the centre line,
-  changing by at most 1 m sideways per metre along; it may come below ``min_offset`` where
-  clutter stands beside a narrow corridor).
+  them round, or with ``goal_clearance`` the lane's end that far before it). Where a wall or
+  clutter blocks the lane, the person steps in towards the path, never closer than
+  ``min_offset`` [m] (the lane's profile along the path, worked out once: the largest offset
+  up to the lane with free space all the way in from the centre line, changing by at most
+  1 m sideways per metre along; it may come below ``min_offset`` where clutter stands beside
+  a narrow corridor).
   Now and then (rate ``cross_rate`` [1/s]) the person **crosses** to the other side, walking
   at ``cross_angle`` [rad] to the path; on the centre line they pause with probability
   ``dwell_prob`` for up to ``dwell_max`` [s] (bounded: nobody stands on the path for long).
@@ -27,14 +28,21 @@ Two kinds of walker (``beside_fraction`` of them walk beside the path, the rest 
   [m] of the robot's position (its body's centre), and closer than before, is not taken: the
   person stands for that step, then a beside-walker turns round and gives up a crossing (back
   to its side), a wanderer picks another waypoint, one that leads away from the robot, after
-  a 0.5 s pause (and, finding none, stands 0.5 s and looks again). So people do not walk into
-  the robot, and a robot waiting for a person is not waited for in turn (no mutual
-  standstill); the robot can still drive into a person, which is the controller's failure.
+  a 0.5 s pause (within ``aside_range`` if set: a step aside; finding none, it stands 0.5 s
+  and looks again). So people do not walk into the robot, and a robot waiting for a person
+  is not waited for in turn (no mutual standstill); the robot can still drive into a person,
+  which is the controller's failure.
 - **Wandering.** A person walks in a straight line to a waypoint in the free space (within
-  ``wander_range`` [m] along each axis, at least ``min_offset`` from the centre line, in line
-  of sight: the straight walk stays ``radius`` clear of walls and clutter), pauses there for
-  up to ``pause_max`` [s] and picks the next (none found: pauses 0.5 s and tries again).
-  Their walks may cross the path; they do not pause on it.
+  ``wander_range`` [m] along each axis, at least ``min_offset`` from the centre line and
+  ``goal_clearance`` from an open path's end, in line of sight: the straight walk stays
+  ``radius`` clear of walls and clutter), pauses there for up to ``pause_max`` [s] and picks
+  the next (none found: pauses 0.5 s and tries again). Their walks may cross the path; they
+  do not pause on it.
+- **The goal kept clear** (``goal_clearance`` > 0, open paths): the corridor map closes the
+  corridor just behind the path's end, so people who wander or walk into that dead end are
+  cornered there by the arriving robot (they keep clear of it, and it waits for them: the
+  standstill the keep-clear rule prevents elsewhere). A path's end is where the robot is sent
+  (a station, a dock), not where people stand about.
 
 Walking speeds are drawn per person from ``N(speed_mean, speed_std^2)`` clipped to
 ``speed_range``. People do not avoid each other (no crowd model; discs may overlap).
@@ -112,6 +120,12 @@ class PeopleConfig:
         wander_range: a wanderer's next waypoint is at most this far along each axis [m].
         yield_distance: no crossing starts and no pause on the path with the robot this close [m].
         start_clearance: least distance from the robot's start to a person at placement [m].
+        goal_clearance: people keep this far from an open path's end, the robot's goal [m]:
+            no wanderer's waypoint or start there, and the lanes end this far before it
+            (beside-walkers turn round there); 0: they may stand at the goal.
+        aside_range: a wanderer kept off the robot looks for its next waypoint (one away from
+            the robot) within this range along each axis [m], a step aside; 0: within
+            ``wander_range``, as any waypoint.
         keep_clear: people do not step closer to the robot than this [m] (0: they walk on).
         gap: least gap between two people at placement [m].
     """
@@ -132,6 +146,8 @@ class PeopleConfig:
     wander_range: float = 4.0  # [m]
     yield_distance: float = 2.0  # [m]
     start_clearance: float = 1.5  # [m]
+    goal_clearance: float = 0.0  # [m]
+    aside_range: float = 0.0  # [m]
     keep_clear: float = 0.0  # [m]
     gap: float = 0.1  # [m]
 
@@ -166,6 +182,8 @@ class PeopleConfig:
         check_positive(k + "wander_range", self.wander_range, "m")
         check_nonneg(k + "yield_distance", self.yield_distance, "m")
         check_nonneg(k + "start_clearance", self.start_clearance, "m")
+        check_nonneg(k + "goal_clearance", self.goal_clearance, "m")
+        check_nonneg(k + "aside_range", self.aside_range, "m")
         check_nonneg(k + "keep_clear", self.keep_clear, "m")
         check_nonneg(k + "gap", self.gap, "m")
 
@@ -235,6 +253,14 @@ class People:
         self._seg_len = np.maximum(np.hypot(seg[:, 0], seg[:, 1]), 1e-12)
         self._cum = np.concatenate(([0.0], np.cumsum(self._seg_len)))
         self.length = float(self._cum[-1])
+        # the goal people keep clear of (None: no goal clearance), and where the lanes end
+        self._goal = None if self.closed or cfg.goal_clearance <= 0.0 else pts[-1].copy()
+        self.lane_end = self.length if self._goal is None else self.length - cfg.goal_clearance
+        if self.lane_end <= 0.0:
+            raise ValueError(
+                f"world.people.goal_clearance = {cfg.goal_clearance} [m] leaves no lane on a "
+                f"path of {self.length:.2f} m; lower world.people.goal_clearance"
+            )
         self._nrm = _vertex_normals(pts, self.closed)
         n = cfg.count
         self.radii = np.full(n, cfg.radius)
@@ -318,8 +344,15 @@ class People:
         k = np.clip(np.rint(s / _PROFILE_DS).astype(np.int64), 0, self._grid_s.size - 1)
         return side * self._profile[idx, (side > 0).astype(np.int64), k]
 
-    def _off_path(self, xy: np.ndarray) -> np.ndarray:
-        return point_segment_distance(xy, self._segs) >= self.config.min_offset
+    def _may_stand(self, xy: np.ndarray) -> np.ndarray:
+        """``(K,)``: the points ``xy`` (K, 2) [m] are waypoints a wanderer may pick: at least
+        ``min_offset`` from the centre line and, with a goal clearance, that far from the
+        goal."""
+        ok = point_segment_distance(xy, self._segs) >= self.config.min_offset
+        if self._goal is not None:
+            d = np.hypot(xy[:, 0] - self._goal[0], xy[:, 1] - self._goal[1])
+            ok &= d >= self.config.goal_clearance
+        return ok
 
     def _in_sight(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """``(K,)``: the straight walks ``a -> b[k]`` stay ``radius`` clear of walls/clutter."""
@@ -344,12 +377,12 @@ class People:
         """``(xy (K, 2), s (K,))`` placement candidates for person ``i``."""
         rng = self.rng
         if self.modes[i] == BESIDE:
-            s = rng.uniform(0.0, self.length, _BATCH)
+            s = rng.uniform(0.0, self.lane_end, _BATCH)
             idx = np.full(_BATCH, i)
             o = self._lane_at(idx, np.full(_BATCH, self.side[i]), s)
             return self._point(s, o), s
         xy = self._free_sample(_BATCH)
-        return xy[self._off_path(xy)], np.zeros(0)
+        return xy[self._may_stand(xy)], np.zeros(0)
 
     def _place(self, start: np.ndarray) -> None:
         cfg = self.config
@@ -385,15 +418,18 @@ class People:
                 )
 
     def _new_goal(self, at: np.ndarray, away_from: np.ndarray | None = None) -> np.ndarray:
-        """A waypoint within ``wander_range`` of ``at``, free, off the path and in sight (and,
-        given ``away_from``, one whose straight walk gets ever farther from that point);
-        ``at`` itself if none of ``_BATCH`` candidates is (the walker then pauses again)."""
-        reach = self.config.wander_range
+        """A waypoint within ``wander_range`` of ``at``, free, off the path (and the goal) and in
+        sight (and, given ``away_from``, one whose straight walk gets ever farther from that
+        point, within ``aside_range`` if that is set); ``at`` itself if none of ``_BATCH``
+        candidates is (the walker then pauses again)."""
+        cfg = self.config
+        reach = cfg.aside_range if away_from is not None and cfg.aside_range > 0 else None
+        reach = cfg.wander_range if reach is None else reach
         cand = at + self.rng.uniform(-reach, reach, (_BATCH, 2))
         if away_from is not None:
             cand = cand[(cand - at) @ (at - away_from) > 0.0]
-        cand = cand[self._free(cand, self.config.radius)]
-        cand = cand[self._off_path(cand)]
+        cand = cand[self._free(cand, cfg.radius)]
+        cand = cand[self._may_stand(cand)]
         for lo, hi in ((0, 2), (2, 8)):  # the first two, then six more: mostly one test
             if cand.shape[0] > lo:
                 ok = np.flatnonzero(self._in_sight(at, cand[lo:hi]))
@@ -430,7 +466,7 @@ class People:
             u, self.modes, self.s, self.o, self.dir, self.side, self.crossing, self.dwell,
             self.speed, self.positions, self._old, self.velocities, self.goal, self._arrived,
             self._profile, _PROFILE_DS, self._cum, self._pts, self._nrm, self._seg_len,
-            self.length, self.closed, self._cos_cross, self._sin_cross, cfg.dwell_prob,
+            self.lane_end, self.closed, self._cos_cross, self._sin_cross, cfg.dwell_prob,
             cfg.dwell_max, -math.expm1(-cfg.cross_rate * period),
         )  # fmt: skip
         if arrived:
@@ -462,10 +498,11 @@ class People:
         if self.closed:
             s = np.mod(s, self.length)
         else:
-            low, high = s < 0.0, s > self.length
-            s = np.where(low, -s, np.where(high, 2.0 * self.length - s, s))
+            end = self.lane_end
+            low, high = s < 0.0, s > end
+            s = np.where(low, -s, np.where(high, 2.0 * end - s, s))
             self.dir[i] = np.where(low | high, -self.dir[i], self.dir[i])
-            s = np.clip(s, 0.0, self.length)
+            s = np.clip(s, 0.0, end)
         side = np.where(cr, -self.side[i], self.side[i])  # a crossing walker heads across
         target = self._lane_at(i, side, s)
         step = np.where(cr, sa, 1.0) * spd * period

@@ -4,6 +4,7 @@ reaches the follower's own safety stop (the rest of its params kept)."""
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import gymnasium as gym
 import pytest
@@ -70,3 +71,11 @@ def test_a_row_counts_the_episodes_and_bad_arguments_fail_before_any_episode(cap
         with pytest.raises(SystemExit):
             main(argv)
         assert expected in capsys.readouterr().err
+
+
+def test_a_follower_that_cannot_drive_the_vehicle_is_skipped_with_a_note(capsys, tmp_path):
+    out = tmp_path / "rows.json"
+    main(["--vehicles", "tricycle_rear", "--followers", "stop_turn_go", "--variants", "plain",
+          "--json", str(out)])  # fmt: skip
+    assert "stop_turn_go cannot drive the tricycle_rear vehicle: skipped" in capsys.readouterr().out
+    assert json.loads(out.read_text())["rows"] == []

@@ -363,3 +363,74 @@ def test_a_blocked_wanderer_that_finds_no_way_away_keeps_looking_every_half_seco
     assert np.hypot(*(p.goal[0] - robot)) > np.hypot(*(at - robot))  # the way away
     p.reset()
     assert not p._retry.any() and not p._away.any()
+
+
+@pytest.fixture(scope="module")
+def hairpin():
+    """The hairpin track (open: its end is a dead end of the corridor map): ``(path, map)``."""
+    from mobrob_gym.paths import make_track
+    from mobrob_gym.world.maps import make_map
+
+    path = make_track("hairpin", corridor=0.5)
+    return path, make_map("corridor", path, np.random.default_rng(2), wall_distance=1.2)
+
+
+def test_people_keep_the_goal_clear(hairpin):
+    """With ``goal_clearance``, no wanderer starts or picks a waypoint within it of an open
+    path's end and the beside-walkers' lanes end that far before it (they turn round there),
+    over a long walk; without it people do go there (what the clearance is for)."""
+    path, m = hairpin
+    end = np.asarray(path.point_at(path.length))
+
+    def walk(clearance):
+        p = _people(path, m, seed=5, count=8, goal_clearance=clearance, wander_range=2.0)
+        near_goal = lane_max = 0.0
+        goals = [p.goal[p.modes == 1].copy()]
+        for _ in range(2000):
+            p.step(0.05, np.array((100.0, 100.0)))  # the robot far away
+            goals.append(p.goal[p.modes == 1].copy())
+            lane_max = max(lane_max, float(p.s[p.modes == 0].max()))
+        goals = np.concatenate(goals)
+        near_goal = float(np.hypot(*(goals - end).T).min())
+        return p, near_goal, lane_max
+
+    p, near_goal, lane_max = walk(1.5)
+    assert p.lane_end == pytest.approx(p.length - 1.5)
+    assert near_goal >= 1.5
+    assert lane_max <= p.lane_end + 1e-9 and lane_max > p.lane_end - 0.5  # they walk to it
+    _, near_goal_off, lane_max_off = walk(0.0)
+    assert near_goal_off < 1.5 and lane_max_off > p.lane_end  # without it they go there
+
+
+def test_goal_clearance_needs_a_lane_and_is_off_on_closed_paths(hairpin, rooms):
+    path, m = hairpin
+    with pytest.raises(ValueError, match=r"world\.people\.goal_clearance = .* leaves no lane"):
+        _people(path, m, goal_clearance=path.length + 1.0)
+    with pytest.raises(ValueError, match="goal_clearance"):
+        PeopleConfig(goal_clearance=-1.0)
+    with pytest.raises(ValueError, match="aside_range"):
+        PeopleConfig(aside_range=-0.5)
+    closed_path, rooms_map = rooms
+    p = _people(closed_path, rooms_map, goal_clearance=1.5)  # a closed path has no goal
+    assert p.lane_end == p.length
+
+
+def test_a_blocked_wanderer_steps_aside_within_aside_range(rooms):
+    """With ``aside_range``, the waypoint a wanderer kept off the robot picks (one away from
+    the robot) lies within that range of it along each axis; other waypoints keep
+    ``wander_range``."""
+    path, m = rooms
+    p = _people(path, m, seed=3, beside_fraction=0.0, aside_range=0.8)
+    found = far = 0
+    for j in range(p.config.count):
+        at = p.positions[j].copy()
+        robot = at + np.array([0.5, 0.2])
+        for _ in range(20):
+            goal = p._new_goal(at, robot)
+            if not np.array_equal(goal, at):
+                found += 1
+                assert np.all(np.abs(goal - at) <= 0.8)
+                assert float((goal - at) @ (at - robot)) > 0.0
+            free_goal = p._new_goal(at)
+            far += bool(np.any(np.abs(free_goal - at) > 0.8))
+    assert found > 10 and far > 10
