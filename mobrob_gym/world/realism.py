@@ -97,8 +97,23 @@ class WorldRealismConfig:
 # - counts, crossing rate (one crossing per person per 30 s, harsh 10 s), pauses, clutter
 #   clearances, furniture shift (0.5 m: a desk or cabinet moved since the map was made):
 #   assumptions of this benchmark, chosen to disturb the scan, not to block the path.
+# - goal_clearance 1.5 m (the start clearance) and aside_range 1.0 m: assumptions of this
+#   benchmark that remove a standstill, not behaviours measured on people. The corridor map
+#   closes the corridor just behind the path's end, and people who walked into that dead end
+#   were cornered there by the arriving robot (36 of the followers' 43 stall failures on the
+#   v1 leaderboards of 2026-12-18 ended there; benchmarks/trace_stalls.py); a wanderer kept
+#   off the robot searched its whole 4-m range for a waypoint away from it, mostly walls in a
+#   corridor, and stood on in the stop's zone (docs/world_realism.md).
 REALISTIC = WorldRealismConfig(
-    people=PeopleConfig(count=4, radius=0.2, speed_mean=1.34, speed_std=0.26, keep_clear=0.8),
+    people=PeopleConfig(
+        count=4,
+        radius=0.2,
+        speed_mean=1.34,
+        speed_std=0.26,
+        keep_clear=0.8,
+        goal_clearance=1.5,
+        aside_range=1.0,
+    ),
     clutter=ClutterConfig(count=4, path_clearance=0.6),
     map_error=MapErrorConfig(
         wall_offset_std=0.02, n_moved_furniture=1, furniture_shift=0.5, n_shut_doors=1
@@ -114,6 +129,8 @@ HARSH = WorldRealismConfig(
         cross_rate=0.1,
         dwell_prob=0.3,
         keep_clear=0.6,
+        goal_clearance=1.5,
+        aside_range=1.0,
     ),
     clutter=ClutterConfig(count=8, path_clearance=0.6),
     map_error=MapErrorConfig(
