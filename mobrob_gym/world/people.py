@@ -38,11 +38,12 @@ Two kinds of walker (``beside_fraction`` of them walk beside the path, the rest 
   ``radius`` clear of walls and clutter), pauses there for up to ``pause_max`` [s] and picks
   the next (none found: pauses 0.5 s and tries again). Their walks may cross the path; they
   do not pause on it.
-- **The goal kept clear** (``goal_clearance`` > 0, open paths): the corridor map closes the
-  corridor just behind the path's end, so people who wander or walk into that dead end are
-  cornered there by the arriving robot (they keep clear of it, and it waits for them: the
-  standstill the keep-clear rule prevents elsewhere). A path's end is where the robot is sent
-  (a station, a dock), not where people stand about.
+- **The goal kept clear** (``goal_clearance`` > 0, open paths; off by default and in every
+  preset): the corridor map closes the corridor just behind the path's end, so people who
+  wander or walk into that dead end can be cornered there by the arriving robot (they keep
+  clear of it, and it waits for them). With the option no wanderer goes there and the lanes
+  end before it; measured, a beside-walker the robot traps at the shortened lane's end stands
+  there just the same (``docs/baselines_results.md``), which is why it is off.
 
 Walking speeds are drawn per person from ``N(speed_mean, speed_std^2)`` clipped to
 ``speed_range``. People do not avoid each other (no crowd model; discs may overlap).

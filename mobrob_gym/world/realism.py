@@ -97,13 +97,11 @@ class WorldRealismConfig:
 # - counts, crossing rate (one crossing per person per 30 s, harsh 10 s), pauses, clutter
 #   clearances, furniture shift (0.5 m: a desk or cabinet moved since the map was made):
 #   assumptions of this benchmark, chosen to disturb the scan, not to block the path.
-# - goal_clearance 1.5 m (the start clearance) and aside_range 1.0 m: assumptions of this
-#   benchmark that remove a standstill, not behaviours measured on people. The corridor map
-#   closes the corridor just behind the path's end, and people who walked into that dead end
-#   were cornered there by the arriving robot (36 of the followers' 43 stall failures on the
-#   v1 leaderboards of 2026-12-18 ended there; benchmarks/trace_stalls.py); a wanderer kept
-#   off the robot searched its whole 4-m range for a waypoint away from it, mostly walls in a
-#   corridor, and stood on in the stop's zone (docs/world_realism.md).
+# - goal_clearance and aside_range stay 0 (off): keeping people 1.5 m from the goal and
+#   letting a blocked wanderer step aside within 1 m turned 66 of the followers' 84 failed
+#   leaderboard episodes into successes when replayed, but on leaderboards made again with
+#   them 39 episodes stalled on a beside-walker standing at the shortened lane's end
+#   (docs/baselines_results.md, "The dead end's own fix").
 REALISTIC = WorldRealismConfig(
     people=PeopleConfig(
         count=4,
@@ -111,8 +109,6 @@ REALISTIC = WorldRealismConfig(
         speed_mean=1.34,
         speed_std=0.26,
         keep_clear=0.8,
-        goal_clearance=1.5,
-        aside_range=1.0,
     ),
     clutter=ClutterConfig(count=4, path_clearance=0.6),
     map_error=MapErrorConfig(
@@ -129,8 +125,6 @@ HARSH = WorldRealismConfig(
         cross_rate=0.1,
         dwell_prob=0.3,
         keep_clear=0.6,
-        goal_clearance=1.5,
-        aside_range=1.0,
     ),
     clutter=ClutterConfig(count=8, path_clearance=0.6),
     map_error=MapErrorConfig(
