@@ -103,13 +103,7 @@ class WorldRealismConfig:
 #   them 39 episodes stalled on a beside-walker standing at the shortened lane's end
 #   (docs/baselines_results.md, "The dead end's own fix").
 REALISTIC = WorldRealismConfig(
-    people=PeopleConfig(
-        count=4,
-        radius=0.2,
-        speed_mean=1.34,
-        speed_std=0.26,
-        keep_clear=0.8,
-    ),
+    people=PeopleConfig(count=4, radius=0.2, speed_mean=1.34, speed_std=0.26, keep_clear=0.8),
     clutter=ClutterConfig(count=4, path_clearance=0.6),
     map_error=MapErrorConfig(
         wall_offset_std=0.02, n_moved_furniture=1, furniture_shift=0.5, n_shut_doors=1
