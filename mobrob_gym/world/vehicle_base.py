@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pymunk
@@ -42,6 +42,9 @@ from mobrob_gym.angles import wrap_angle
 from mobrob_gym.world.contact import N_STATE, contact_on_floor, contact_substep
 from mobrob_gym.world.kinematics import OdometryModel
 from mobrob_gym.world.wheels import DriveParams, Wheel
+
+if TYPE_CHECKING:
+    from mobrob_gym.world.ground import Ground
 
 __all__ = ["COLLISION_ROBOT", "GRAVITY", "Vehicle", "VehicleSpec", "clip_action"]
 
@@ -315,10 +318,10 @@ class Vehicle:
         _set_force(ptr, (fx, fy))
         _set_torque(ptr, torque)
 
-    def run_substeps(self, space: pymunk.Space, ground: Any, n: int, dt: float) -> None:
-        """``n`` physics substeps of ``dt`` [s] in ``space`` on the floor ``ground`` (a
-        :class:`~mobrob_gym.world.ground.Ground`): each is :meth:`apply_forces` at the friction
-        under each wheel (``ground.mu_under`` at the body's pose), then ``space.step(dt)``.
+    def run_substeps(self, space: pymunk.Space, ground: Ground, n: int, dt: float) -> None:
+        """``n`` physics substeps of ``dt`` [s] in ``space`` on the floor ``ground``: each is
+        :meth:`apply_forces` at the friction under each wheel (``ground.mu_under`` at the
+        body's pose), then ``space.step(dt)``.
 
         The world's hot loop: the floor look-up and the contact are one compiled call a
         substep (:func:`~mobrob_gym.world.contact.contact_on_floor`), with the arithmetic of
