@@ -424,8 +424,9 @@ class People:
         point, within ``aside_range`` if that is set); ``at`` itself if none of ``_BATCH``
         candidates is (the walker then pauses again)."""
         cfg = self.config
-        reach = cfg.aside_range if away_from is not None and cfg.aside_range > 0 else None
-        reach = cfg.wander_range if reach is None else reach
+        reach = cfg.wander_range
+        if away_from is not None and cfg.aside_range > 0.0:
+            reach = cfg.aside_range
         cand = at + self.rng.uniform(-reach, reach, (_BATCH, 2))
         if away_from is not None:
             cand = cand[(cand - at) @ (at - away_from) > 0.0]
