@@ -484,28 +484,20 @@ def beam_skip_table(p, c, s, r, scan, distance, skip, table, used):  # pragma: n
 
 
 @kernel
-def converged_count(p, distance, col):  # pragma: no cover - compiled
+def converged_count(p, distance):  # pragma: no cover - compiled
     """How many particles of ``p`` (N, >= 2) lie within ``distance`` [m] of the particles'
-    median along x and along y (``np.median(p[:, :2], axis=0)``, the same floats: the middle
-    value, or the mean ``(a + b) / 2`` of the two middle ones; NaN when a column holds one);
-    ``col`` (N,) is scratch."""
+    median along x and along y (``np.median(p[:, :2], axis=0)``, the same floats: numba's
+    median selects the middle value, or averages the two middle ones as numpy does; NaN when
+    a column holds one, as numpy's)."""
     n = p.shape[0]
-    mx = 0.0
-    my = 0.0
+    med = np.empty(2)
     for a in range(2):
         nan = n == 0
         for i in range(n):
-            v = p[i, a]
-            col[i] = v
-            nan = nan or v != v
-        # numba's median selects the middle value(s) and averages two as numpy does
-        m = np.nan if nan else np.median(col)
-        if a == 0:
-            mx = m
-        else:
-            my = m
+            nan = nan or p[i, a] != p[i, a]
+        med[a] = np.nan if nan else np.median(p[:, a])
     count = 0
     for i in range(n):
-        if abs(p[i, 0] - mx) <= distance and abs(p[i, 1] - my) <= distance:
+        if abs(p[i, 0] - med[0]) <= distance and abs(p[i, 1] - med[1]) <= distance:
             count += 1
     return count

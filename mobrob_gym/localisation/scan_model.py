@@ -81,7 +81,7 @@ def converged(particles: np.ndarray, distance: float, fraction: float = 1.0) -> 
     if type(p) is not np.ndarray or p.dtype != np.float64 or not p.flags.c_contiguous:
         p = np.ascontiguousarray(p, dtype=np.float64)
     n = p.shape[0]
-    return bool(converged_count(p, float(distance), np.empty(n)) >= fraction * n)
+    return bool(converged_count(p, float(distance)) >= fraction * n)
 
 
 def beam_skip_mask(

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 from mobrob_gym.jit import kernel
-from mobrob_gym.world.ground import mu_point
+from mobrob_gym.world.ground import mu_under_points
 
 __all__ = ["COLUMNS", "N_STATE", "contact_on_floor", "contact_substep"]
 
@@ -173,17 +173,12 @@ def contact_on_floor(
     """:func:`contact_substep` at the floor friction under each wheel: ``mu_rows`` (one entry
     per row of ``st``) gets the friction under each row's contact point ``(RX, RY)`` of the
     body at ``(x0, y0)`` [m] (its origin, the centre of gravity), heading ``ang`` [rad], from
-    the patch ``table`` over the base friction ``base`` (:func:`~mobrob_gym.world.ground.
-    mu_point`, the arithmetic of ``Ground.mu_under``); then the substep with them. One call
-    for what ``Vehicle.apply_forces(dt, ground.mu_under(...))`` does in two: the same floats
-    (without patches every row gets ``base``, which is what one friction for every wheel
-    gives)."""
-    c = math.cos(ang)
-    s = math.sin(ang)
-    for i in range(n_driven + n_passive):
-        rx = st[i, RX]
-        ry = st[i, RY]
-        mu_rows[i] = mu_point(table, base, x0 + c * rx - s * ry, y0 + s * rx + c * ry)
+    the patch ``table`` over the base friction ``base``
+    (:func:`~mobrob_gym.world.ground.mu_under_points`, what ``Ground.mu_under`` runs); then the
+    substep with them. One call for what ``Vehicle.apply_forces(dt, ground.mu_under(...))``
+    does in two: the same floats (without patches every row gets ``base``, which is what one
+    friction for every wheel gives)."""
+    mu_under_points(table, base, x0, y0, ang, st[:, RX : RY + 1], mu_rows)
     return contact_substep(
         st, n_driven, n_passive, dt, 0.0, mu_rows, ang, w, vx, vy, inv_m, inv_i, mass
     )

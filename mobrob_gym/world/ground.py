@@ -127,7 +127,7 @@ class Ground:
     def patch_table(self) -> np.ndarray:
         """The patches as rows ``[kind, a, b, c, d, mu]`` (kind 0 a circle ``(x, y, radius)``,
         kind 1 a rectangle ``(xmin, ymin, xmax, ymax)``; ``(0, 6)`` without patches): what the
-        compiled look-ups (:func:`mu_point`) read, read-only."""
+        compiled look-ups (:func:`_mu_point`) read, read-only."""
         return self._table
 
     @property
@@ -156,7 +156,7 @@ class Ground:
         ``(x, y)`` [m], heading ``angle`` [rad] (a vehicle's wheels: the arithmetic of
         ``Vehicle.wheel_positions``), in one compiled pass: ``(M,)`` [-]."""
         out = np.empty(offsets.shape[0])
-        _mu_under(self._table, float(self.mu), x, y, angle, offsets, out)
+        mu_under_points(self._table, float(self.mu), x, y, angle, offsets, out)
         return out
 
     def mu_at_points(self, xy: np.ndarray) -> np.ndarray:
@@ -183,7 +183,7 @@ def _patch_table(patches: tuple[Patch, ...]) -> np.ndarray:
 
 
 @inline_kernel
-def mu_point(table, base, x, y):  # pragma: no cover - compiled
+def _mu_point(table, base, x, y):  # pragma: no cover - compiled
     """The friction at ``(x, y)``: the last patch of ``table`` (rows as in
     :func:`_patch_table`) that contains it, else ``base``; the comparisons of ``contains``."""
     mu = base
@@ -201,13 +201,13 @@ def mu_point(table, base, x, y):  # pragma: no cover - compiled
 
 @kernel
 def _mu_at(table, base, xy, out):  # pragma: no cover - compiled
-    """``out[i]``: the friction at ``xy[i]`` (:func:`mu_point`)."""
+    """``out[i]``: the friction at ``xy[i]`` (:func:`_mu_point`)."""
     for i in range(xy.shape[0]):
-        out[i] = mu_point(table, base, xy[i, 0], xy[i, 1])
+        out[i] = _mu_point(table, base, xy[i, 0], xy[i, 1])
 
 
 @kernel
-def _mu_under(table, base, x0, y0, angle, offsets, out):  # pragma: no cover - compiled
+def mu_under_points(table, base, x0, y0, angle, offsets, out):  # pragma: no cover - compiled
     """``out[i]``: the friction under body-frame point ``offsets[i]`` of a body at
     ``(x0, y0, angle)``, placed as ``Vehicle.wheel_positions`` places a wheel."""
     c = math.cos(angle)
@@ -215,4 +215,4 @@ def _mu_under(table, base, x0, y0, angle, offsets, out):  # pragma: no cover - c
     for i in range(offsets.shape[0]):
         rx = offsets[i, 0]
         ry = offsets[i, 1]
-        out[i] = mu_point(table, base, x0 + c * rx - s * ry, y0 + s * rx + c * ry)
+        out[i] = _mu_point(table, base, x0 + c * rx - s * ry, y0 + s * rx + c * ry)

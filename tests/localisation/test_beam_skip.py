@@ -107,7 +107,7 @@ def test_compiled_convergence_test_decides_as_the_numpy_one():
     assert verdicts == {True, False}
     med = np.median(p[:, :2], axis=0)
     inside = np.all(np.abs(p[:, :2] - med) <= 0.3, axis=1).sum()
-    assert converged_count(p, 0.3, np.empty(p.shape[0])) == inside  # the count itself
+    assert converged_count(p, 0.3) == inside  # the count itself
 
 
 def _localiser(room, diff_model, scan_cfg, **mcl):
