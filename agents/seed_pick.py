@@ -25,15 +25,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from agents.selection import selection_score
+from agents.suite import repo_root
+from agents.train import RUN_FILES
+from mobrob_gym.world.vehicles import VEHICLE_KINDS as VEHICLES
 
 __all__ = ["SHIPPED_FILES", "RunScore", "pick", "run_score", "set_config_seed", "ship"]
 
-ROOT = Path(__file__).resolve().parents[1]
-VEHICLES = ("differential", "tricycle_front", "tricycle_rear", "ackermann")
-#: what a shipped model folder holds (a run's folder less its checkpoints and TensorBoard logs)
-SHIPPED_FILES = ("config.yaml", "model.zip", "vecnormalize.pkl", "best_model.zip",
-                 "best_model_vecnormalize.pkl", "best.json", "episodes.csv", "evaluations.csv",
-                 "progress.csv")  # fmt: skip
+#: what a shipped model folder holds: a run's files, less its checkpoints and TensorBoard logs
+SHIPPED_FILES = RUN_FILES
 
 
 @dataclass(frozen=True)
@@ -117,7 +116,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         mark = "  <- ships" if s is best else ""
         print(f"{name} seed {s.seed}: {s.select_by} {list(s.score)} at {s.timesteps} steps{mark}")
     if args.ship:
-        ship(best, ROOT / "models" / name, ROOT / "configs" / "ppo" / f"{name}.yaml")
+        ship(best, repo_root() / "models" / name, repo_root() / "configs" / "ppo" / f"{name}.yaml")
         print(f"shipped seed {best.seed} to models/{name}; configs/ppo/{name}.yaml: seed "
               f"{best.seed} (update its comment)")  # fmt: skip
     return 0

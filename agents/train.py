@@ -341,7 +341,7 @@ def train(
 
 
 #: What a run folder holds (the module docstring); a failed run's leftovers are these.
-_RUN_FILES = ("config.yaml", "model.zip", "vecnormalize.pkl", "best_model.zip",
+RUN_FILES = ("config.yaml", "model.zip", "vecnormalize.pkl", "best_model.zip",
               "best_model_vecnormalize.pkl", "best.json", "episodes.csv", "evaluations.csv",
               "progress.csv")  # fmt: skip
 _RUN_FOLDERS = ("checkpoints", "tb")
@@ -361,7 +361,7 @@ def _clear_failed_run(run_dir: Path) -> None:
 
     if not (run_dir / "config.yaml").is_file() or holds_run(run_dir):
         return  # not a run folder (nothing of ours to remove), or a run that can be resumed
-    for name in _RUN_FILES:
+    for name in RUN_FILES:
         (run_dir / name).unlink(missing_ok=True)
     for name in _RUN_FOLDERS:
         shutil.rmtree(run_dir / name, ignore_errors=True)
